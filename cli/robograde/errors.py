@@ -1,0 +1,113 @@
+"""The one error hierarchy of robograde.
+
+Every error a user can cause derives from :class:`RobogradeError`. Its
+message says what is wrong and what to do; where it concerns a file it
+names the file and the YAML path (``problems/pr.yaml: joints[1].alpha:
+expected ...``). The command line turns these into one-line messages with
+meaningful exit statuses; nothing below ever prints a traceback for bad
+input.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+__all__ = [
+    "RobogradeError",
+    "FormulaError",
+    "SpecError",
+    "Complaint",
+    "SubmissionError",
+    "ResourceLimitError",
+    "format_path",
+]
+
+
+class RobogradeError(Exception):
+    """Base of every error robograde reports to a user."""
+
+    #: Exit status the command line uses for this kind of error.
+    exit_code = 2
+
+
+class FormulaError(RobogradeError):
+    """A formula (a math expression written as text) cannot be read.
+
+    ``column`` is the 1-based column of the offending character, or None.
+    """
+
+    def __init__(self, message: str, *, column: int | None = None):
+        super().__init__(message)
+        self.message = message
+        self.column = column
+
+    def __str__(self) -> str:
+        if self.column is None:
+            return self.message
+        return f"{self.message} (column {self.column})"
+
+
+def format_path(path: Sequence[str | int]) -> str:
+    """Render a YAML path such as ``('joints', 1, 'alpha')`` as ``joints[1].alpha``."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "<top level>"
+
+
+class Complaint:
+    """One located complaint: where (file, YAML path) and what was expected."""
+
+    __slots__ = ("source", "path", "message")
+
+    def __init__(self, source: str | None, path: Sequence[str | int], message: str):
+        self.source = source
+        self.path = tuple(path)
+        self.message = message
+
+    def __str__(self) -> str:
+        where = format_path(self.path)
+        prefix = f"{self.source}: " if self.source else ""
+        return f"{prefix}{where}: {self.message}"
+
+    def __repr__(self) -> str:
+        return f"Complaint({str(self)!r})"
+
+
+class _LocatedError(RobogradeError):
+    """An error carrying one or more located complaints, all reported together."""
+
+    def __init__(self, complaints: Iterable[Complaint]):
+        self.complaints = tuple(complaints)
+        if not self.complaints:
+            raise ValueError("an error needs at least one complaint")
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        lines = [str(p) for p in self.complaints]
+        if len(lines) == 1:
+            return lines[0]
+        return f"{len(lines)} errors:\n" + "\n".join("  " + line for line in lines)
+
+    @classmethod
+    def at(cls, source: str | None, path: Sequence[str | int], message: str):
+        """Build the error for a single complaint."""
+        return cls([Complaint(source, path, message)])
+
+
+class SpecError(_LocatedError):
+    """A problem file is not a valid problem specification."""
+
+
+class SubmissionError(_LocatedError):
+    """A submission file cannot be used at all (not YAML, wrong top-level shape...)."""
+
+
+class ResourceLimitError(RobogradeError):
+    """A computation exceeded its time or memory bound."""
+
+    def __init__(self, message: str):
+        super().__init__(message)

@@ -1,0 +1,272 @@
+"""Safe reading of submissions: YAML answer files into matrices of parsed formulas.
+
+A submission is untrusted text. It is read with the bounded safe YAML loader
+of :mod:`robograde.yamlio`, and every answer entry with the whitelist parser
+of :mod:`robograde.safeexpr`; nothing in it is ever evaluated as code.
+
+Names are resolved against the problem (:class:`NameResolver`): its declared
+symbols first, then its ``aliases:``, then course notation: Unicode Greek
+(``θ2``), dotted rates (``θ̇2``, ``ḋ1``), rate spellings (``thetadot2``,
+``dtheta2``, ``theta2dot``, ``theta2_dot``), Craig's shorthand for revolute
+angles (``c1``, ``s12`` = sin(theta1 + theta2)), and finally a symbol that
+differs only in letter case (``B`` for ``b``), which is accepted but
+reported as the mistake ``symbol_case``.
+
+An answer that cannot be read makes only its own question invalid; a file
+that cannot be used at all raises :class:`~robograde.errors.SubmissionError`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import os
+import re
+import unicodedata
+from dataclasses import dataclass, field
+from typing import Any
+
+from .errors import FormulaError, SubmissionError
+from .safeexpr import Formula, Limits, parse_formula, parse_matrix
+from .spec import ProblemSpec
+from .yamlio import YamlLimits, load_yaml_documents, read_text
+
+__all__ = ["Answer", "Submission", "NameResolver", "read_submissions", "parse_submission"]
+
+_GREEK = {
+    "α": "alpha", "β": "beta", "γ": "gamma", "δ": "delta", "ε": "epsilon", "ζ": "zeta", "η": "eta",
+    "θ": "theta", "ϑ": "theta", "ι": "iota", "κ": "kappa", "λ": "lambda", "μ": "mu", "ν": "nu",
+    "ξ": "xi", "π": "pi", "ρ": "rho", "σ": "sigma", "τ": "tau", "φ": "phi", "ϕ": "phi", "χ": "chi",
+    "ψ": "psi", "ω": "omega", "Θ": "Theta", "Φ": "Phi", "Ψ": "Psi", "Ω": "Omega", "Δ": "Delta",
+}
+_DOT, _DDOT = "\u0307", "\u0308"
+_SUBMISSION_KEYS = frozenset({"problem", "student", "answers", "notes"})
+_LIMITS = Limits()
+
+
+class NameResolver:
+    """Maps the names a student writes to the problem's symbols (see the module docstring).
+
+    Built once per problem; ``case_hits`` collects names accepted only
+    through a letter-case correction, for the mistake ``symbol_case``.
+    """
+
+    def __init__(self, problem: ProblemSpec):
+        robot = problem.robot
+        self.symbols = robot.symbols()
+        self.table: dict[str, str | Formula] = {name: name for name in self.symbols}
+        for alias, target in problem.aliases:
+            self.table.setdefault(alias, target)
+        for joint in robot.joints:
+            self._add_rate_spellings(joint.variable)
+        revolute = {j.index: j.variable for j in robot.joints if j.is_revolute}
+        self._shorthand = revolute if len(robot.joints) <= 9 else {}
+        self._lower = {}
+        for name in self.symbols:
+            self._lower.setdefault(name.lower(), []).append(name)
+
+    def _add_rate_spellings(self, v: str) -> None:
+        m = re.fullmatch(r"([A-Za-z]+?)_?(\d+)", v)
+        base, idx = (m.group(1), m.group(2)) if m else (v, "")
+        for suffix, canon in (("dot", f"{v}_dot"), ("ddot", f"{v}_ddot")):
+            spellings = {f"{v}{suffix}", f"{v}_{suffix}"}
+            if idx:
+                spellings |= {f"{base}{suffix}{idx}", f"{base}_{suffix}{idx}", f"{base}{suffix}_{idx}", f"{base}_{suffix}_{idx}"}
+            prefix = "d" if suffix == "dot" else "dd"
+            spellings |= {f"{prefix}{v}", f"{prefix}{base}_{idx}" if idx else f"{prefix}{v}"}
+            for s in spellings:
+                self.table.setdefault(s, canon)
+
+    def _craig(self, name: str) -> Formula | None:
+        m = re.fullmatch(r"([cs])(\d+)", name)
+        if not m or not self._shorthand:
+            return None
+        digits = [int(ch) for ch in m.group(2)]
+        if len(set(digits)) != len(digits) or any(d not in self._shorthand for d in digits):
+            return None
+        angle = " + ".join(self._shorthand[d] for d in digits)
+        func = "cos" if m.group(1) == "c" else "sin"
+        return parse_formula(f"{func}({angle})")
+
+    def _plain(self, name: str) -> str:
+        """Greek letters spelled out, combining dots turned into _dot/_ddot suffixes."""
+        decomposed = unicodedata.normalize("NFD", name)
+        dots = decomposed.count(_DOT) + 2 * decomposed.count(_DDOT)
+        letters = "".join(_GREEK.get(ch, ch) for ch in decomposed if ch not in (_DOT, _DDOT))
+        letters = unicodedata.normalize("NFC", letters)
+        if dots == 1:
+            return f"{letters}_dot"
+        if dots == 2:
+            return f"{letters}_ddot"
+        return letters
+
+    def __call__(self, name: str, case_hits: set | None = None) -> str | Formula:
+        found = self.lookup(name)
+        if found is not None:
+            return found
+        plain = self._plain(name)
+        if plain != name:
+            found = self.lookup(plain)
+            if found is not None:
+                return found
+        if plain in ("pi", "E"):
+            return plain
+        candidates = self._lower.get(plain.lower(), [])
+        if len(candidates) == 1:
+            if case_hits is not None:
+                case_hits.add((name, candidates[0]))
+            return candidates[0]
+        known = sorted(self.symbols)
+        hint = difflib.get_close_matches(plain, known + list(self.table), n=1, cutoff=0.5)
+        suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise FormulaError(
+            f"{name!r} is not a symbol of this problem{suggestion} (symbols: {', '.join(known)})"
+        )
+
+    def lookup(self, name: str) -> str | Formula | None:
+        """The exact meaning of ``name``, without case correction; None if unknown."""
+        if name in self.table:
+            return self.table[name]
+        if name in ("pi", "E"):
+            return None
+        return self._craig(name)
+
+
+@dataclass(frozen=True)
+class Answer:
+    """One submitted answer: its entries (rows of formulas) or why it could not be read."""
+
+    question_id: str
+    rows: tuple[tuple[Formula, ...], ...] | None
+    error: str | None = None
+    case_corrections: tuple[tuple[str, str], ...] = ()
+    text: str = ""
+
+    @property
+    def shape(self) -> tuple[int, int] | None:
+        if self.rows is None:
+            return None
+        return (len(self.rows), len(self.rows[0]) if self.rows else 0)
+
+
+@dataclass(frozen=True)
+class Submission:
+    """A student's answers to one problem."""
+
+    problem_id: str
+    student: str | None
+    answers: tuple[Answer, ...]
+    source: str | None = None
+    digest: str = ""
+    unknown_questions: tuple[str, ...] = ()
+
+    def answer(self, qid: str) -> Answer | None:
+        for a in self.answers:
+            if a.question_id == qid:
+                return a
+        return None
+
+
+def _entry_text(value: Any, path: str) -> str:
+    if isinstance(value, bool) or value is None:
+        raise FormulaError(f"{path}: expected a number or an expression, got {value!r}")
+    if isinstance(value, (int, float)):
+        return repr(value) if isinstance(value, float) else str(value)
+    if isinstance(value, str):
+        return value
+    raise FormulaError(f"{path}: expected a number or an expression, got a {type(value).__name__}")
+
+
+def _read_answer(qid: str, value: Any, resolver: NameResolver) -> Answer:
+    hits: set = set()
+
+    def resolve(name: str):
+        return resolver(name, hits)
+
+    try:
+        if isinstance(value, str):
+            rows = parse_matrix(value, resolve=resolve, limits=_LIMITS)
+        elif isinstance(value, list):
+            if not value:
+                raise FormulaError("an empty list is not an answer")
+            if all(isinstance(r, list) for r in value):
+                rows = [
+                    [parse_formula(_entry_text(v, f"[{i}][{j}]"), resolve=resolve, limits=_LIMITS) for j, v in enumerate(r)]
+                    for i, r in enumerate(value)
+                ]
+                widths = {len(r) for r in rows}
+                if len(widths) != 1 or 0 in widths:
+                    raise FormulaError(f"rows have different lengths {sorted(widths)}; a matrix needs equal rows")
+            elif any(isinstance(r, (list, dict)) for r in value):
+                raise FormulaError("mixes rows and entries; write a list of rows [[a, b], [c, d]] or a flat column [a, b]")
+            else:
+                rows = [[parse_formula(_entry_text(v, f"[{i}]"), resolve=resolve, limits=_LIMITS)] for i, v in enumerate(value)]
+        else:
+            rows = [[parse_formula(_entry_text(value, "answer"), resolve=resolve, limits=_LIMITS)]]
+    except FormulaError as exc:
+        return Answer(qid, None, error=str(exc), text=_short(value))
+    return Answer(qid, tuple(tuple(r) for r in rows), None, tuple(sorted(hits)), _short(value))
+
+
+def _short(value: Any) -> str:
+    text = value if isinstance(value, str) else repr(value)
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def parse_submission(
+    data: Any, problem: ProblemSpec, *, source: str | None = None, digest: str = "", resolver: NameResolver | None = None
+) -> Submission:
+    """Validate one submission document for ``problem``; unreadable answers become invalid answers."""
+    if not isinstance(data, dict):
+        raise SubmissionError.at(source, (), f"expected a mapping with 'problem' and 'answers', got {type(data).__name__}")
+    unknown = [k for k in data if k not in _SUBMISSION_KEYS]
+    if unknown:
+        raise SubmissionError.at(
+            source, (str(unknown[0]),), f"unknown key (allowed: {', '.join(sorted(_SUBMISSION_KEYS))})"
+        )
+    pid = data.get("problem", problem.id)
+    if not isinstance(pid, str):
+        raise SubmissionError.at(source, ("problem",), f"expected the problem id as text, got {pid!r}")
+    if pid != problem.id:
+        raise SubmissionError.at(source, ("problem",), f"this submission is for {pid!r}, not for {problem.id!r}")
+    student = data.get("student")
+    if student is not None and not isinstance(student, (str, int)):
+        raise SubmissionError.at(source, ("student",), f"expected a student id as text, got {student!r}")
+    answers = data.get("answers")
+    if not isinstance(answers, dict):
+        raise SubmissionError.at(source, ("answers",), "expected a mapping from question ids to answers")
+    resolver = resolver or NameResolver(problem)
+    known = {q.id for q in problem.questions}
+    parsed = []
+    for key, value in answers.items():
+        qid = str(key)
+        if qid in known:
+            parsed.append(_read_answer(qid, value, resolver))
+    extra = tuple(sorted(str(k) for k in answers if str(k) not in known))
+    return Submission(pid, None if student is None else str(student), tuple(parsed), source, digest, extra)
+
+
+def read_submissions(path: str | os.PathLike, problems: dict[str, ProblemSpec], limits: YamlLimits = YamlLimits()) -> list[Submission]:
+    """Every submission document in a file, each matched to its problem by id.
+
+    With a single problem, a document without ``problem:`` is taken to be for it.
+    """
+    source = os.fspath(path)
+    text = read_text(source, error=SubmissionError, max_bytes=limits.max_bytes)
+    documents = load_yaml_documents(text, source=source, error=SubmissionError, limits=limits)
+    if not documents:
+        raise SubmissionError.at(source, (), "the file holds no answers")
+    out = []
+    for k, doc in enumerate(documents):
+        doc_source = source if len(documents) == 1 else f"{source} (document {k + 1})"
+        pid = doc.get("problem") if isinstance(doc, dict) else None
+        if pid is None and len(problems) == 1:
+            problem = next(iter(problems.values()))
+        elif pid in problems:
+            problem = problems[pid]
+        else:
+            known = ", ".join(sorted(problems))
+            raise SubmissionError.at(doc_source, ("problem",), f"unknown problem {pid!r}; expected one of: {known}")
+        digest = hashlib.sha256(repr(doc).encode()).hexdigest()
+        out.append(parse_submission(doc, problem, source=doc_source, digest=digest))
+    return out

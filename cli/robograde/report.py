@@ -1,0 +1,170 @@
+"""Rendering results for people and machines: text, LaTeX, JSON, YAML.
+
+Nothing here computes an answer; it only formats :class:`~robograde.solving.Solution`
+and grading results. Text output may use Craig's shorthand (c1 = cos(theta1),
+s12 = sin(theta1 + theta2)); machine formats always write plain expressions
+that sympy can parse (``sin``, ``cos``, ``**``, the problem's own symbol names).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sympy as sp
+import yaml
+
+from .solving import Solution
+from .spec import ProblemSpec, Question
+
+__all__ = ["solution_text", "solution_latex", "solution_json", "solution_yaml", "entry_text", "display_form"]
+
+_ASK_TITLES = {
+    "mass_matrix": "mass matrix M(q)",
+    "velocity_terms": "velocity terms V(q, qd)",
+    "gravity_terms": "gravity terms G(q)",
+    "joint_torques": "joint torques tau",
+    "transform": "transform {to}T{frm}",
+    "rotation": "rotation {to}R{frm}",
+    "position": "position {to}P{frm} ORG",
+    "angular_velocity": "angular velocity of link {link} in frame {{{frame}}}",
+    "angular_acceleration": "angular acceleration of link {link} in frame {{{frame}}}",
+    "linear_velocity": "linear velocity of the origin of frame {{{link}}}, in frame {{{frame}}}",
+    "linear_acceleration": "linear acceleration of the origin of frame {{{link}}}, in frame {{{frame}}}",
+    "com_velocity": "velocity of the centre of mass of link {link}, in frame {{{frame}}}",
+    "com_acceleration": "acceleration of the centre of mass of link {link}, in frame {{{frame}}}",
+    "jacobian": "Jacobian in frame {{{frame}}}",
+    "jacobian_derivative": "time derivative of the Jacobian in frame {{{frame}}}",
+    "cartesian_mass_matrix": "Cartesian mass matrix M_x in frame {{{frame}}}",
+    "cartesian_velocity_terms": "Cartesian velocity terms V_x in frame {{{frame}}}",
+    "cartesian_gravity_terms": "Cartesian gravity terms G_x in frame {{{frame}}}",
+}
+
+
+def describe(question: Question) -> str:
+    """A one-line description of what a question asks."""
+    if question.title:
+        return question.title
+    text = _ASK_TITLES[question.ask].format(
+        to=question.to_frame, frm=question.from_frame, link=question.link, frame=question.frame
+    )
+    if question.rows:
+        text += f", rows {list(question.rows)}"
+    return text
+
+
+def entry_text(expr: sp.Expr) -> str:
+    """One entry as plain text sympy can parse."""
+    return sp.sstr(expr, order="none") if expr.is_Add else sp.sstr(expr)
+
+
+def display_form(problem: ProblemSpec, expr: sp.Basic) -> sp.Basic:
+    """For text display only: Craig's c1, s12 for cos/sin of sums of revolute angles, dotted rates."""
+    robot = problem.robot
+    index = {j.q: j.index for j in robot.joints if j.is_revolute}
+    names = set(robot.symbols())
+    mapping = {}
+    if index and robot.dof <= 9:
+        for f in expr.atoms(sp.sin, sp.cos):
+            terms = sp.Add.make_args(f.args[0])
+            if not all(t in index for t in terms):
+                continue
+            label = ("c" if f.func is sp.cos else "s") + "".join(str(index[t]) for t in sorted(terms, key=index.get))
+            if label in names:
+                mapping = {}
+                break  # the shorthand would collide with a real symbol: keep cos/sin
+            mapping[f] = sp.Symbol(label)
+    shown = expr.xreplace(mapping)
+    rename = {}
+    for j in robot.joints:
+        m = re.fullmatch(r"([A-Za-z]+?)_?(\d+)", j.variable)
+        base, idx = (m.group(1), m.group(2)) if m else (j.variable, "")
+        sub = f"_{idx}" if idx else ""
+        rename[j.qd] = sp.Symbol(f"{base}dot{sub}")
+        rename[j.qdd] = sp.Symbol(f"{base}ddot{sub}")
+    return shown.xreplace(rename)
+
+
+def _uses_shorthand(problem: ProblemSpec, matrices) -> bool:
+    return any(display_form(problem, m).atoms(sp.Symbol) - m.atoms(sp.Symbol) - _rate_display(problem) for m in matrices)
+
+
+def _rate_display(problem: ProblemSpec) -> set:
+    return set(display_form(problem, sp.Matrix([list(problem.robot.qd) + list(problem.robot.qdd)])).atoms(sp.Symbol))
+
+
+def _headline(problem: ProblemSpec, question: Question) -> str:
+    pts = f"{question.points:g} point{'s' if question.points != 1 else ''}"
+    return f"{question.id}: {describe(question)} [{pts}]"
+
+
+def solution_text(solution: Solution, *, shorthand: bool = True) -> str:
+    """The answer key as readable text with unicode matrices."""
+    problem = solution.problem
+    lines = [f"{problem.title or problem.id} ({problem.id})"]
+    if solution.values:
+        lines.append("at " + ", ".join(f"{k} = {v}" for k, v in solution.values))
+    if shorthand and _uses_shorthand(problem, [m for _, m in solution.answers]):
+        lines.append("notation: c1 = cos(theta1), s12 = sin(theta1 + theta2), ...; dots are time derivatives")
+    for qid, matrix in solution.answers:
+        q = problem.question(qid)
+        shown = display_form(problem, matrix) if shorthand else matrix
+        lines += ["", _headline(problem, q), _pretty(shown)]
+    return "\n".join(lines) + "\n"
+
+
+def _pretty(matrix: sp.MatrixBase) -> str:
+    if matrix.shape == (1, 1):
+        return "  " + sp.pretty(matrix[0, 0], use_unicode=True, wrap_line=False).replace("\n", "\n  ")
+    return "  " + sp.pretty(sp.Matrix(matrix), use_unicode=True, wrap_line=False).replace("\n", "\n  ")
+
+
+def _latex_names(problem: ProblemSpec) -> dict:
+    names = {}
+    for j in problem.robot.joints:
+        base = sp.latex(j.q)
+        names[j.q] = base
+        names[j.qd] = rf"\dot{{{base}}}"
+        names[j.qdd] = rf"\ddot{{{base}}}"
+    return names
+
+
+def solution_latex(solution: Solution) -> str:
+    """An answer-key fragment per question, ready to \\input into a LaTeX document."""
+    problem = solution.problem
+    names = _latex_names(problem)
+    out = [f"% robograde answer key for {problem.id}", rf"\subsection*{{{_tex_escape(problem.title or problem.id)}}}"]
+    for qid, matrix in solution.answers:
+        q = problem.question(qid)
+        body = sp.latex(sp.Matrix(matrix), symbol_names=names, mat_delim="[", mat_str="array")
+        out += [
+            "",
+            f"% question {qid}",
+            rf"\paragraph{{{_tex_escape(qid)}}} {_tex_escape(describe(q))} ({q.points:g} points)",
+            r"\[",
+            f"  {body}",
+            r"\]",
+        ]
+    return "\n".join(out) + "\n"
+
+
+def _tex_escape(text: str) -> str:
+    return re.sub(r"([&%$#_{}])", r"\\\1", text)
+
+
+def solution_data(solution: Solution) -> dict:
+    """The JSON/YAML contract: {"problem": id, "answers": {qid: [[entry, ...], ...]}}."""
+    answers = {}
+    for qid, matrix in solution.answers:
+        answers[qid] = [[entry_text(matrix[r, c]) for c in range(matrix.shape[1])] for r in range(matrix.shape[0])]
+    data = {"problem": solution.problem.id, "answers": answers}
+    if solution.values:
+        data["at"] = {k: entry_text(v) for k, v in solution.values}
+    return data
+
+
+def solution_json(solution: Solution) -> str:
+    return json.dumps(solution_data(solution), indent=2, ensure_ascii=False) + "\n"
+
+
+def solution_yaml(solution: Solution) -> str:
+    return yaml.safe_dump(solution_data(solution), sort_keys=False, allow_unicode=True, width=1000)

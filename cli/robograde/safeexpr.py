@@ -1,0 +1,814 @@
+"""Read math expressions that students type, without ever running them as code.
+
+A formula is tokenised by a regular expression and parsed by an operator
+precedence (shunting-yard) parser with explicit stacks, so no Python
+recursion grows with the input. The result is an immutable :class:`Formula`
+holding a postfix program: a tuple of ``(op, arg, column)`` instructions in
+which chains of ``+ -`` and ``* /`` are flattened into single n-ary
+``add``/``mul`` instructions. Converting to sympy, printing and numeric
+evaluation are stack machines over that program.
+
+Only a whitelist of functions and the constants ``pi`` and ``E`` are known;
+everything else is a symbol name. Sizes are bounded by :class:`Limits`, and
+numbers are kept from growing huge: constant exponents are bounded, constant
+subexpressions must stay within float range, and no formula may make sympy
+build numbers of more than ``_MAX_DIGITS`` digits.
+"""
+
+from __future__ import annotations
+
+import builtins
+import keyword
+import math
+import re
+import unicodedata
+from dataclasses import dataclass
+from typing import Callable, Mapping, NamedTuple
+
+import numpy as np
+import sympy
+
+from .errors import FormulaError
+
+__all__ = ["Limits", "Formula", "parse_formula", "parse_matrix"]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bound how large a formula may be and how large its numbers may get.
+
+    ``max_int_digits`` bounds the digits before the decimal point of a
+    number, and also the significant digits after it.
+    """
+
+    max_chars: int = 200_000
+    max_tokens: int = 100_000
+    max_depth: int = 100
+    max_int_digits: int = 30
+    max_exponent: int = 64
+
+
+#: Function name -> (arity, sympy function, numpy function).
+_FUNCTIONS: dict[str, tuple[int, Callable, Callable]] = {
+    "sin": (1, sympy.sin, np.sin),
+    "cos": (1, sympy.cos, np.cos),
+    "tan": (1, sympy.tan, np.tan),
+    "sec": (1, sympy.sec, lambda x: 1.0 / np.cos(x)),
+    "csc": (1, sympy.csc, lambda x: 1.0 / np.sin(x)),
+    "cot": (1, sympy.cot, lambda x: 1.0 / np.tan(x)),
+    "asin": (1, sympy.asin, np.arcsin),
+    "acos": (1, sympy.acos, np.arccos),
+    "atan": (1, sympy.atan, np.arctan),
+    "sinh": (1, sympy.sinh, np.sinh),
+    "cosh": (1, sympy.cosh, np.cosh),
+    "tanh": (1, sympy.tanh, np.tanh),
+    "exp": (1, sympy.exp, np.exp),
+    "log": (1, sympy.log, np.log),
+    "sqrt": (1, sympy.sqrt, np.sqrt),
+    "Abs": (1, sympy.Abs, np.abs),
+    "sign": (1, sympy.sign, np.sign),
+    "atan2": (2, sympy.atan2, np.arctan2),
+}
+_CONSTANTS = {"pi": (sympy.pi, math.pi), "E": (sympy.E, math.e)}
+
+#: Sympy may not build numbers with more digits than this (nor tiny ones with
+#: that many digits in the denominator); see ``_build``.
+_MAX_DIGITS = 10_000
+
+_BUILTIN_NAMES = {name for name in dir(builtins) if not name.startswith("_")} | {
+    "exit", "quit", "help", "copyright", "credits", "license"}
+_KEYWORD_HINTS = dict.fromkeys(keyword.kwlist, "it is a Python keyword") | {
+    "lambda": "lambdas are not allowed",
+    "for": "comprehensions and loops are not allowed",
+    "in": "comprehensions and loops are not allowed",
+    "if": "conditional expressions are not allowed",
+    "else": "conditional expressions are not allowed",
+    "import": "imports are not allowed",
+} | dict.fromkeys(("and", "or", "not", "is"), "logical operators and comparisons are not allowed")
+_CHAR_HINTS = {
+    ".": "attribute access with '.' is not allowed",
+    ";": "write a single expression, without ';'",
+    "=": "write only the expression, without '=' or an assignment",
+    "%": "'%' (remainder) is not allowed",
+    "//": "'//' (floor division) is not allowed; use '/'",
+    "@": "'@' is not allowed; use '*'",
+    "!": "'!' is not allowed",
+    ":": "':' is not allowed (no lambdas, slices or dictionaries)",
+    "\u2212": "use the ASCII minus sign '-'",
+    "\u00f7": "use '/' to divide",
+    "\u00b2": "write **2 for a square",
+    "\u00b3": "write **3 for a cube",
+} | dict.fromkeys("'\"", "strings are not allowed") | dict.fromkeys(
+    ("==", "!=", "<", ">", "<=", ">="), "comparisons are not allowed") | dict.fromkeys(
+    "&|~", "bitwise operators are not allowed") | dict.fromkeys(
+    "{}", "braces are not allowed; use '(' and ')'") | dict.fromkeys(
+    "\u00d7\u00b7\u22c5", "use '*' to multiply")
+_SUBSCRIPTS = {0x2080 + i: str(i) for i in range(10)}
+
+# A name is a run of characters that are not ASCII punctuation, controls or
+# whitespace (and not a digit at the start); non-ASCII characters in it are
+# checked one by one in ``_name``.
+_NAME_RE = re.compile(
+    r"[^\x00-\x40\x5b-\x5e\x60\x7b-\x7f\s][^\x00-\x2f\x3a-\x40\x5b-\x5e\x60\x7b-\x7f\s]*"
+)
+_TOKEN_RE = re.compile(
+    r"(?P<space>\s+)"
+    r"|(?P<num>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)"
+    rf"|(?P<name>{_NAME_RE.pattern})"
+    r"|(?P<op>\*\*|//|==|!=|<=|>=|[-+*/^(),\[\]])"
+    r"|(?P<bad>.)",
+    re.S,
+)
+_OPERAND = "expected a number, a name or '('"
+#: Operator symbol -> (instruction, inverse flag, precedence). Unary minus
+#: has precedence 3: tighter than '*', looser than '**'.
+_BINARY = {
+    "+": ("add", False, 1),
+    "-": ("add", True, 1),
+    "*": ("mul", False, 2),
+    "/": ("mul", True, 2),
+    "**": ("pow", False, 4),
+    "^": ("pow", False, 4),
+}
+_NEG_PREC = 3
+# Printing precedences.
+_ADD, _MUL, _NEG, _POW, _ATOM = 1, 2, 3, 4, 5
+
+
+class _Number(NamedTuple):
+    """A number literal: exactly ``mant * 10**exp``, as a float ``base``."""
+
+    mant: int
+    exp: int
+    decimal: bool  # written with a '.' or an exponent
+    degrees: bool  # written with a 'deg' suffix
+    base: float
+
+
+class _Token(NamedTuple):
+    kind: str  # "num", "name", "op" or "end"
+    text: str
+    col: int
+    value: object = None  # _Number for "num", the identifier for "name"
+
+
+# -- tokens -----------------------------------------------------------------
+
+
+def _tokenize(text: str, limits: Limits, degrees: bool) -> list[_Token]:
+    """Split text into tokens, refusing anything that is not part of the grammar.
+
+    The length is checked before anything else, the token count while
+    scanning. The list ends with an "end" token.
+    """
+    if not isinstance(text, str):
+        raise TypeError(f"a formula must be a str, not {type(text).__name__}")
+    for stage in range(2):
+        if len(text) > limits.max_chars:
+            raise FormulaError(
+                f"the formula is {len(text)} characters long; at most {limits.max_chars} are allowed"
+            )
+        if stage == 0:
+            text = unicodedata.normalize("NFC", text)
+    tokens: list[_Token] = []
+    pos, end = 0, len(text)
+    while pos < end:
+        match = _TOKEN_RE.match(text, pos)
+        kind, word, col = match.lastgroup, match.group(), pos + 1
+        pos = match.end()
+        if kind == "space":
+            continue
+        if len(tokens) >= limits.max_tokens:
+            raise FormulaError(
+                f"the formula has more than {limits.max_tokens} tokens; simplify it", column=col
+            )
+        if kind == "num":
+            suffix = _NAME_RE.match(text, pos)
+            is_deg = suffix is not None and suffix.group() == "deg"
+            if is_deg:
+                if not degrees:
+                    raise FormulaError(
+                        f"degrees are not allowed here: found '{word}deg'; write the angle in radians",
+                        column=col,
+                    )
+                pos = suffix.end()
+            value = _number(word, is_deg, col, limits)
+            tokens.append(_Token("num", word + "deg" * is_deg, col, value))
+        elif kind == "name":
+            tokens.append(_Token("name", word, col, _name(word, col, tokens)))
+        elif kind == "op" and word not in _CHAR_HINTS:
+            tokens.append(_Token("op", word, col))
+        else:
+            raise _bad_char(word, col, tokens)
+    tokens.append(_Token("end", "", end + 1))
+    return tokens
+
+
+def _bad_char(word: str, col: int, tokens: list[_Token]) -> FormulaError:
+    """Make the error for a character or operator that is not allowed."""
+    hint = _CHAR_HINTS.get(word, "this character is not allowed in a formula")
+    if word == "=" and len(tokens) >= 2 and tokens[-1].kind == "name" and tokens[-2].text in ("(", ","):
+        hint = "keyword arguments like f(x=1) are not allowed; pass only the value"
+    shown = repr(word) if word.isascii() else f"{word!r} (U+{ord(word[0]):04X})"
+    return FormulaError(f"unexpected {shown}: {hint}", column=col)
+
+
+def _number(word: str, degrees: bool, col: int, limits: Limits) -> _Number:
+    """Read a number literal exactly, refusing too many digits or a huge exponent."""
+    mantissa, _, exponent = word.lower().partition("e")
+    whole, point, frac = mantissa.partition(".")
+    whole, frac = whole.lstrip("0"), frac.rstrip("0")
+    for part, where in ((whole, "before"), (frac, "after")):
+        if len(part) > limits.max_int_digits:
+            raise FormulaError(
+                f"number {word} has {len(part)} digits {where} the decimal point; "
+                f"at most {limits.max_int_digits} are allowed",
+                column=col,
+            )
+    sign, digits = ("-", exponent[1:]) if exponent.startswith("-") else ("", exponent.lstrip("+"))
+    digits = digits.lstrip("0") or "0"
+    if len(digits) > 3 or int(digits) > 308:
+        raise FormulaError(
+            f"number {word} has an exponent beyond the limit of e\u00b1308", column=col
+        )
+    mant = int(whole + frac or "0")
+    exp = int(sign + digits) - len(frac) if mant else 0
+    base = float(f"{mant}e{exp}")
+    if math.isinf(base):
+        raise FormulaError(f"number {word} is too large; the limit is about 1.8e308", column=col)
+    return _Number(mant, exp, bool(point or exponent), degrees, base)
+
+
+def _name(word: str, col: int, tokens: list[_Token]) -> str:
+    """Check an identifier and return it with subscript digits made ASCII."""
+    if not word.isascii():
+        for offset, char in enumerate(word):
+            category = unicodedata.category(char)
+            if not (
+                char.isascii()
+                or category[0] == "L"
+                or (offset and (category[0] == "M" or ord(char) in _SUBSCRIPTS))
+            ):
+                raise _bad_char(char, col + offset, tokens)
+        word = word.translate(_SUBSCRIPTS)
+    if word.startswith("_") or "__" in word:
+        raise FormulaError(
+            f"names starting with '_' or containing '__' are not allowed: found {word!r}",
+            column=col,
+        )
+    if word in _KEYWORD_HINTS:
+        raise FormulaError(f"unexpected {word!r}: {_KEYWORD_HINTS[word]}", column=col)
+    return word
+
+
+# -- parsing ----------------------------------------------------------------
+
+
+def _parse(tokens: list[_Token], start: int, stop: int,
+           resolve: Callable[[str], str | Formula] | None, limits: Limits) -> tuple:
+    """Parse tokens[start:stop] into a postfix program.
+
+    tokens[stop] is whatever ends the expression (the end, or a ',' or ']'
+    in a matrix). ``out`` is the program being built; ``roots`` holds, for
+    each finished operand, the index in ``out`` of its last instruction, so
+    that ``a + b + c`` can be merged into one n-ary ``add`` (the old
+    instruction is replaced by None and dropped at the end).
+    """
+    out: list = []
+    roots: list[int] = []
+    ops: list[list] = []  # [kind, symbol, column, argument count]; kind: bin, neg, (, call
+    depth = 0
+    want_operand = True
+    k = start
+    while True:
+        tok = tokens[k]
+        if want_operand:
+            if tok.kind == "num":
+                out.append(("num", tok.value, tok.col))
+                roots.append(len(out) - 1)
+                want_operand = False
+            elif tok.kind == "name" and tokens[k + 1].text == "(":
+                _check_function(tok.value, tok.col)
+                ops.append(["call", tok.value, tok.col, 1])
+                depth += 1
+                k += 1
+            elif tok.kind == "name":
+                if tok.value in _BUILTIN_NAMES:
+                    raise FormulaError(f"{tok.value!r} is a Python built-in name and cannot be "
+                                       "used as a symbol", column=tok.col)
+                out.extend(_resolve(tok, resolve))
+                roots.append(len(out) - 1)
+                want_operand = False
+            elif tok.text == "(":
+                ops.append(["(", "(", tok.col, 0])
+                depth += 1
+            elif tok.text == "-":
+                ops.append(["neg", "-", tok.col, 0])
+            elif tok.text != "+":
+                raise _unexpected(tokens, k, start, ops)
+            if depth > limits.max_depth:
+                raise FormulaError(
+                    f"parentheses are nested more than {limits.max_depth} deep", column=tok.col
+                )
+        elif k == stop:
+            break
+        elif tok.text in _BINARY:
+            _, _, prec = _BINARY[tok.text]
+            while ops and ops[-1][0] in ("bin", "neg"):
+                top = _BINARY[ops[-1][1]][2] if ops[-1][0] == "bin" else _NEG_PREC
+                if top < prec or (top == prec == 4):
+                    break
+                _reduce(ops.pop(), out, roots)
+            ops.append(["bin", tok.text, tok.col, 0])
+            want_operand = True
+        elif tok.text in (")", ","):
+            while ops and ops[-1][0] in ("bin", "neg"):
+                _reduce(ops.pop(), out, roots)
+            if tok.text == "," and not (ops and ops[-1][0] == "call"):
+                raise FormulaError(
+                    "unexpected ',': commas only separate the arguments of a function", column=tok.col
+                )
+            if not ops:
+                raise FormulaError("unexpected ')': it has no matching '('", column=tok.col)
+            if tok.text == ",":
+                ops[-1][3] += 1
+                want_operand = True
+            else:
+                kind, name, col, count = ops.pop()
+                depth -= 1
+                if kind == "call":
+                    if count != _FUNCTIONS[name][0]:
+                        raise _arity_error(name, count, col)
+                    out.append(("call", name, col))
+                    del roots[len(roots) - count:]
+                    roots.append(len(out) - 1)
+        elif tok.kind in ("num", "name") or tok.text == "(":
+            prev = tokens[k - 1].text
+            left, right = ("(...)" if prev == ")" else prev), ("(...)" if tok.text == "(" else tok.text)
+            raise FormulaError(
+                f"missing operator between {prev!r} and {tok.text!r}; write {left}*{right}",
+                column=tok.col,
+            )
+        elif tok.text == "[":
+            raise FormulaError(
+                f"unexpected '[' after {tokens[k - 1].text!r}: subscripts like x[0] are not allowed",
+                column=tok.col,
+            )
+        else:
+            raise FormulaError(
+                f"unexpected {tok.text!r} after {tokens[k - 1].text!r}; expected an operator",
+                column=tok.col,
+            )
+        k += 1
+    while ops:
+        if ops[-1][0] in ("(", "call"):
+            raise FormulaError(
+                f"'(' at column {ops[-1][2]} is never closed; expected ')' at the end", column=tok.col
+            )
+        _reduce(ops.pop(), out, roots)
+    return tuple((op, tuple(arg) if op in ("add", "mul") else arg, col)
+                 for op, arg, col in filter(None, out))
+
+
+def _reduce(entry: list, out: list, roots: list[int]) -> None:
+    """Emit the instruction for an operator whose operands are complete."""
+    kind, symbol, col, _ = entry
+    if kind == "neg":
+        out.append(("neg", None, col))
+    else:
+        op, flag, _ = _BINARY[symbol]
+        del roots[-1]
+        left = out[roots[-1]]
+        if op == "pow":
+            flags = None
+        elif left[0] == op:  # extend the chain a + b + ... in place
+            out[roots[-1]] = None
+            flags = left[1] if isinstance(left[1], list) else list(left[1])
+            flags.append(flag)
+        else:
+            flags = [flag]
+        out.append((op, flags, col))
+    roots[-1] = len(out) - 1
+
+
+def _unexpected(tokens: list[_Token], k: int, start: int, ops: list[list]) -> FormulaError:
+    """Make the error for a token found where an operand was expected."""
+    tok = tokens[k]
+    if k == start and tok.kind == "end":
+        return FormulaError(f"the formula is empty; {_OPERAND}", column=tok.col)
+    if tok.text == ")" and ops and ops[-1][0] == "call" and tokens[k - 1].text == "(":
+        return _arity_error(ops[-1][1], 0, ops[-1][2])
+    found = "end of the formula" if tok.kind == "end" else repr(tok.text)
+    where = f"after {tokens[k - 1].text!r}" if k > 0 else "at the start"
+    if tok.text == "[":
+        return FormulaError(f"unexpected '[' {where}: lists are only allowed where a matrix is "
+                            f"expected; {_OPERAND}", column=tok.col)
+    return FormulaError(f"unexpected {found} {where}; {_OPERAND}", column=tok.col)
+
+
+def _arity_error(name: str, count: int, col: int) -> FormulaError:
+    """Make the error for a call with the wrong number of arguments."""
+    arity = _FUNCTIONS[name][0]
+    return FormulaError(f"{name}() takes {arity} argument{'s' * (arity > 1)}, found {count}",
+                        column=col)
+
+
+def _check_function(name: str, col: int) -> None:
+    """Refuse a call of anything but a whitelisted function."""
+    if name in _FUNCTIONS:
+        return
+    if name in _CONSTANTS:
+        raise FormulaError(f"{name!r} is a constant, not a function; write {name}*(...)",
+                           column=col)
+    similar = [f for f in _FUNCTIONS if f.lower() == name.lower()]
+    hint = f" (did you mean {similar[0]!r}?)" if similar else ""
+    raise FormulaError(
+        f"unknown function {name!r}{hint}; allowed functions are {', '.join(_FUNCTIONS)}; "
+        f"to multiply write {name}*(...)",
+        column=col,
+    )
+
+
+def _resolve(tok: _Token, resolve: Callable[[str], str | Formula] | None) -> list:
+    """Return the instructions a name stands for, asking the resolver first."""
+    result = tok.value
+    if resolve is not None:
+        try:
+            result = resolve(tok.value)
+        except FormulaError as err:
+            if err.column is None:
+                err.column = tok.col
+            raise
+    if isinstance(result, Formula):
+        return [(op, arg, tok.col) for op, arg, _ in result._code]
+    if not isinstance(result, str) or not result.isidentifier() or result.startswith("_"):
+        raise TypeError(f"the resolver answered {result!r} for {tok.value!r}; "
+                        "expected a Formula or a symbol name")
+    return [("const" if result in _CONSTANTS else "name", result, tok.col)]
+
+
+# -- checking and compiling -------------------------------------------------
+
+
+def _digits(value: float) -> float:
+    """Return roughly how many decimal digits sympy needs for a number."""
+    return abs(math.log10(abs(value))) if value and math.isfinite(value) else 0.0
+
+
+def _build(code: tuple, limits: Limits) -> tuple:
+    """Check a program's numbers and nesting, and compile it for numpy.
+
+    Each stack entry is (register, digits, nesting): digits estimates the
+    size of the numbers sympy would compute (products add, powers multiply),
+    nesting counts powers and calls, which sympy handles recursively.
+    Constant subexpressions are folded here, under errstate(over='raise'),
+    so a constant that overflows is refused. The compiled program is a
+    register template (constants filled in), the register of each name,
+    steps (ufunc, in1, in2 or -1, out) and the result register.
+
+    Returns (names, functions, op_count, program).
+    """
+    regs: list = []
+    slots: dict[str, int] = {}
+    steps: list[tuple] = []
+    functions: set[str] = set()
+    op_count = 0
+    stack: list[tuple[int, float, int]] = []
+
+    def new(value: object = None) -> int:
+        regs.append(value)
+        return len(regs) - 1
+
+    def apply(func: Callable, a: int, b: int = -1) -> int:
+        if regs[a] is not None and (b < 0 or regs[b] is not None):
+            return new(func(regs[a]) if b < 0 else func(regs[a], regs[b]))
+        steps.append((func, a, b, len(regs)))
+        return new()
+
+    col = None
+    try:
+        with np.errstate(over="raise", divide="ignore", invalid="ignore"):
+            for op, arg, col in code:
+                if op in ("num", "const"):
+                    value = _CONSTANTS[arg][1] if op == "const" else arg.base
+                    if op == "num" and arg.degrees:
+                        value = value * math.pi / 180
+                    stack.append((new(np.float64(value)), _digits(value), 0))
+                    continue
+                if op == "name":
+                    if arg not in slots:
+                        slots[arg] = new()
+                    stack.append((slots[arg], 0.0, 0))
+                    continue
+                count = (1 if op == "neg" else 2 if op == "pow"
+                         else _FUNCTIONS[arg][0] if op == "call" else len(arg) + 1)
+                args = stack[len(stack) - count:]
+                del stack[len(stack) - count:]
+                op_count += max(count - 1, 1)
+                nesting = max(n for _, _, n in args)
+                digits = max(d for _, d, _ in args)
+                if op == "neg":
+                    reg = apply(np.negative, args[0][0])
+                elif op == "pow":
+                    (base, base_digits, _), (power, _, _) = args
+                    if regs[power] is not None:
+                        _check_exponent(float(regs[power]), limits, col)
+                        digits = max(digits, abs(float(regs[power])) * base_digits)
+                    reg, nesting = apply(np.power, base, power), nesting + 1
+                elif op == "call":
+                    functions.add(arg)
+                    reg, nesting = apply(_FUNCTIONS[arg][2], *(r for r, _, _ in args)), nesting + 1
+                else:
+                    plus, minus = (np.add, np.subtract) if op == "add" else (np.multiply, np.divide)
+                    if op == "mul":
+                        digits = sum(d for _, d, _ in args)
+                    reg = args[0][0]
+                    for (term, _, _), inverse in zip(args[1:], arg):
+                        reg = apply(minus if inverse else plus, reg, term)
+                if digits > _MAX_DIGITS:
+                    raise FormulaError(
+                        f"numbers in this formula would grow to more than {_MAX_DIGITS} digits",
+                        column=col,
+                    )
+                if nesting > limits.max_depth:
+                    raise FormulaError(
+                        f"powers and function calls are nested more than {limits.max_depth} deep",
+                        column=col,
+                    )
+                stack.append((reg, digits, nesting))
+    except FloatingPointError:
+        raise FormulaError("a constant in this formula is too large (beyond 1.8e308)",
+                           column=col) from None
+    program = (tuple(regs), tuple(slots.items()), tuple(steps), stack[0][0])
+    return frozenset(slots), frozenset(functions), op_count, program
+
+
+def _check_exponent(power: float, limits: Limits, col: int | None) -> None:
+    """Refuse a constant exponent that is not finite or too large in size."""
+    shown = f"{power:.0f}" if power.is_integer() else repr(power)
+    if not math.isfinite(power):
+        raise FormulaError(f"exponent {shown} is not a finite number", column=col)
+    if abs(power) > limits.max_exponent:
+        limit = limits.max_exponent if power > 0 else -limits.max_exponent
+        size = "larger" if power > 0 else "smaller"
+        raise FormulaError(f"exponent {shown} is {size} than the limit {limit}", column=col)
+
+
+# -- formulas ---------------------------------------------------------------
+
+
+class Formula:
+    """An immutable parsed expression: a checked postfix program.
+
+    Build formulas with :func:`parse_formula`, :func:`parse_matrix` or
+    :meth:`substitute`. ``names`` are the symbol names used (after
+    resolution), ``functions`` the function names called and ``op_count``
+    the number of operations.
+    """
+
+    __slots__ = ("_code", "_limits", "_program", "names", "functions", "op_count")
+    names: frozenset[str]
+    functions: frozenset[str]
+    op_count: int
+
+    def __init__(self, code: tuple, limits: Limits) -> None:
+        names, functions, op_count, program = _build(code, limits)
+        for slot, value in (("_code", code), ("_limits", limits), ("_program", program),
+                            ("names", names), ("functions", functions), ("op_count", op_count)):
+            object.__setattr__(self, slot, value)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError("a Formula is immutable")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError("a Formula is immutable")
+
+    def __reduce__(self) -> tuple:
+        return (Formula, (self._code, self._limits))
+
+    def __repr__(self) -> str:
+        return f"Formula({str(self)!r})"
+
+    def is_constant(self) -> bool:
+        """Tell whether the formula uses no names."""
+        return not self.names
+
+    def to_sympy(self, symbols: Mapping[str, sympy.Basic] | None = None, *,
+                 exact: bool = True) -> sympy.Expr:
+        """Build the sympy expression.
+
+        ``symbols`` maps names to sympy objects; other names become
+        ``sympy.Symbol(name)``. With exact=True decimals become exact
+        rationals, otherwise sympy Floats; integers are always Integers.
+        """
+        symbols = symbols or {}
+        stack: list = []
+        for op, arg, _ in self._code:
+            if op == "num":
+                if arg.decimal and not exact:
+                    value = sympy.Float(arg.base)
+                elif arg.exp >= 0:
+                    value = sympy.Integer(arg.mant * 10**arg.exp)
+                else:
+                    value = sympy.Rational(arg.mant, 10**-arg.exp)
+                stack.append(value * sympy.pi / 180 if arg.degrees else value)
+            elif op == "const":
+                stack.append(_CONSTANTS[arg][0])
+            elif op == "name":
+                value = symbols.get(arg)
+                stack.append(sympy.Symbol(arg) if value is None else value)
+            elif op == "neg":
+                stack.append(-stack.pop())
+            elif op == "pow":
+                power = stack.pop()
+                stack.append(sympy.Pow(stack.pop(), power))
+            elif op == "call":
+                arity, func, _ = _FUNCTIONS[arg]
+                args = stack[len(stack) - arity:]
+                del stack[len(stack) - arity:]
+                stack.append(func(*args))
+            else:
+                items = stack[len(stack) - len(arg) - 1:]
+                del stack[len(stack) - len(arg) - 1:]
+                if op == "add":
+                    rest = (-t if minus else t for t, minus in zip(items[1:], arg))
+                    stack.append(sympy.Add(items[0], *rest))
+                else:
+                    rest = (sympy.Pow(t, -1) if inverse else t for t, inverse in zip(items[1:], arg))
+                    stack.append(sympy.Mul(items[0], *rest))
+        return stack[0]
+
+    def evaluate(self, values: Mapping[str, float | np.ndarray]) -> np.ndarray:
+        """Evaluate in float64 with numpy, broadcasting over array values.
+
+        Undefined results are nan or inf, never exceptions or warnings. The
+        result has the broadcast shape of all the given values, even when the
+        formula uses none of them. A missing name raises FormulaError.
+        """
+        template, slots, steps, result = self._program
+        regs = list(template)
+        for name, reg in slots:
+            if name not in values:
+                raise FormulaError(f"no value given for {name!r}; the formula uses "
+                                   f"{', '.join(sorted(self.names))}")
+            try:
+                regs[reg] = np.asarray(values[name], dtype=np.float64)
+            except (TypeError, ValueError):
+                raise FormulaError(f"the value for {name!r} is not a real number or array") from None
+        with np.errstate(all="ignore"):
+            for func, a, b, out in steps:
+                regs[out] = func(regs[a]) if b < 0 else func(regs[a], regs[b])
+        value = np.asarray(regs[result])
+        if not steps:  # the result may be a caller's array or a shared constant
+            value = value.copy()
+        shapes = {np.shape(v) for v in values.values()}
+        shape = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*shapes)
+        return value if value.shape == shape else np.broadcast_to(value, shape).copy()
+
+    def substitute(self, mapping: Mapping[str, Formula]) -> Formula:
+        """Return the formula with each name in mapping replaced by its formula."""
+        code: list = []
+        for instruction in self._code:
+            if instruction[0] == "name" and instruction[1] in mapping:
+                replacement = mapping[instruction[1]]
+                if not isinstance(replacement, Formula):
+                    raise TypeError(f"substitute for {instruction[1]!r} must be a Formula")
+                code.extend((op, arg, None) for op, arg, _ in replacement._code)
+            else:
+                code.append(instruction)
+        return Formula(tuple(code), self._limits)
+
+    def __str__(self) -> str:
+        """Print the canonical form, parenthesised where needed, readable by sympy."""
+
+        def wrap(item: tuple[str, int], minimum: int) -> str:
+            return item[0] if item[1] >= minimum else f"({item[0]})"
+
+        stack: list[tuple[str, int]] = []
+        for op, arg, _ in self._code:
+            if op == "num":
+                stack.append(_number_text(arg))
+            elif op in ("const", "name"):
+                stack.append((arg, _ATOM))
+            elif op == "neg":
+                stack.append(("-" + wrap(stack.pop(), _POW), _NEG))
+            elif op == "pow":
+                power = stack.pop()
+                stack.append((f"{wrap(stack.pop(), _ATOM)}**{wrap(power, _POW)}", _POW))
+            elif op == "call":
+                arity = _FUNCTIONS[arg][0]
+                args = ", ".join(text for text, _ in stack[len(stack) - arity:])
+                del stack[len(stack) - arity:]
+                stack.append((f"{arg}({args})", _ATOM))
+            else:
+                items = stack[len(stack) - len(arg) - 1:]
+                del stack[len(stack) - len(arg) - 1:]
+                plus, minus, prec = (" + ", " - ", _ADD) if op == "add" else ("*", "/", _MUL)
+                parts = [wrap(items[0], prec if op == "add" else _NEG)]
+                for item, inverse in zip(items[1:], arg):
+                    parts.append((minus if inverse else plus) + wrap(item, prec + 1 if op == "add" else _POW))
+                stack.append(("".join(parts), prec))
+        return stack[0][0]
+
+
+def _number_text(num: _Number) -> tuple[str, int]:
+    """Print a number literal exactly, with its printing precedence."""
+    if not num.decimal:
+        text = str(num.mant)
+    elif 0 <= num.exp <= 30:
+        text = f"{num.mant * 10**num.exp}.0"
+    elif -40 <= num.exp < 0:
+        digits = str(num.mant).rjust(1 - num.exp, "0")
+        text = f"{digits[:num.exp]}.{digits[num.exp:]}"
+    else:
+        text = f"{num.mant}e{num.exp}"
+    return (f"{text}*pi/180", _MUL) if num.degrees else (text, _ATOM)
+
+
+# -- entry points -----------------------------------------------------------
+
+
+def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None = None,
+                  limits: Limits = Limits(), degrees: bool = False) -> Formula:
+    """Parse one formula, refusing anything outside the grammar with a FormulaError.
+
+    ``resolve`` is called for every name that is not a function call and
+    returns a symbol name or a Formula to splice in ('pi' and 'E' mean the
+    constants); it may raise FormulaError to refuse a name. With
+    degrees=True, '90deg' means 90*pi/180.
+    """
+    tokens = _tokenize(text, limits, degrees)
+    return Formula(_parse(tokens, 0, len(tokens) - 1, resolve, limits), limits)
+
+
+def parse_matrix(text: str, *, resolve: Callable[[str], str | Formula] | None = None,
+                 limits: Limits = Limits(), degrees: bool = False) -> list[list[Formula]]:
+    """Parse a matrix as a list of rows of formulas.
+
+    Accepted: 'Matrix([[a, b], [c, d]])', '[[a, b], [c, d]]', a flat list
+    '[a, b, c]' or 'Matrix([a, b, c])' (a column) and a plain formula (a
+    1x1 matrix). Rows must have equal lengths.
+    """
+    tokens = _tokenize(text, limits, degrees)
+    stop = len(tokens) - 1
+
+    def found(k: int) -> str:
+        return "the end" if k == stop else repr(tokens[k].text)
+
+    def entry(k: int) -> tuple[Formula, int]:
+        j, depth = k, 0
+        while j < stop and not (depth == 0 and tokens[j].text in (",", "]")):
+            depth += {"(": 1, ")": -1}.get(tokens[j].text, 0)
+            j += 1
+        return Formula(_parse(tokens, k, j, resolve, limits), limits), j
+
+    def entries(k: int) -> tuple[list[Formula], int]:
+        row: list[Formula] = []
+        while True:
+            formula, k = entry(k)
+            row.append(formula)
+            if tokens[k].text != ",":
+                break
+            k += 1
+        if tokens[k].text != "]":
+            raise FormulaError(f"expected ',' or ']' in the matrix, found {found(k)}",
+                               column=tokens[k].col)
+        return row, k + 1
+
+    k = 0
+    if tokens[0].text == "Matrix" and tokens[1].text == "(":
+        if tokens[stop - 1].text != ")" or tokens[2].text != "[":
+            raise FormulaError("expected Matrix([...]) with a list inside, like "
+                               "Matrix([[a, b], [c, d]])", column=tokens[0].col)
+        k, stop = 2, stop - 1
+    if tokens[k].text != "[":
+        formula, k = entry(k)
+        rows = [[formula]]
+    elif tokens[k + 1].text != "[":
+        column, k = entries(k + 1)
+        rows = [[formula] for formula in column]
+    else:
+        rows, starts = [], []
+        k += 1
+        while True:
+            if tokens[k].text != "[":
+                raise FormulaError(f"expected '[' to start row {len(rows) + 1}, found {found(k)}",
+                                   column=tokens[k].col)
+            starts.append(tokens[k].col)
+            row, k = entries(k + 1)
+            rows.append(row)
+            if tokens[k].text != ",":
+                break
+            k += 1
+        if tokens[k].text != "]":
+            raise FormulaError(f"expected ',' or ']' after row {len(rows)}, found {found(k)}",
+                               column=tokens[k].col)
+        k += 1
+        for number, (row, col) in enumerate(zip(rows, starts), 1):
+            if len(row) != len(rows[0]):
+                raise FormulaError(f"row {number} has {len(row)} entries but row 1 has "
+                                   f"{len(rows[0])}; all rows must be equally long", column=col)
+    if k != stop:
+        raise FormulaError(f"unexpected {found(k)} after the matrix; expected the end",
+                           column=tokens[k].col)
+    return rows

@@ -1,0 +1,117 @@
+"""Solve a problem for its answer key, optionally at given values (``robograde solve``).
+
+:func:`solve` returns a :class:`Solution`: every asked question's reference
+answer, simplified for reading, with ``at`` values substituted. When every
+symbol of a dynamics answer (M, V, G, tau) has a value, that answer is
+computed by the numeric path (:mod:`robograde.engine.numeric`) instead of
+by substituting into symbolic expressions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+
+from .engine import answer_key, tidy
+from .engine.numeric import compile_robot
+from .errors import FormulaError, SpecError
+from .safeexpr import parse_formula
+from .spec import ProblemSpec, _nearest
+
+__all__ = ["Solution", "solve", "parse_values"]
+
+_NUMERIC_ASKS = ("mass_matrix", "velocity_terms", "gravity_terms", "joint_torques")
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The answers to some questions of a problem, in question order."""
+
+    problem: ProblemSpec
+    answers: tuple[tuple[str, sp.ImmutableMatrix], ...]
+    values: tuple[tuple[str, sp.Expr], ...] = ()
+
+    def question_ids(self) -> list[str]:
+        return [qid for qid, _ in self.answers]
+
+
+def parse_values(problem: ProblemSpec, assignments: Mapping[str, str]) -> dict[str, sp.Expr]:
+    """Read ``NAME=VALUE`` assignments: VALUE is a number or an expression of constants (``pi/2``, ``90deg``)."""
+    symbols = problem.robot.symbols()
+    out: dict[str, sp.Expr] = {}
+    for name, text in assignments.items():
+        if name not in symbols:
+            hint = _nearest(name, symbols)
+            raise SpecError.at(
+                problem.source,
+                ("--at", name),
+                f"not a symbol of this problem{f'; did you mean {hint!r}' if hint else ''}; "
+                f"known: {', '.join(sorted(symbols))}",
+            )
+        try:
+            formula = parse_formula(text, degrees=True)
+        except FormulaError as exc:
+            raise SpecError.at(problem.source, ("--at", name), f"expected a number or expression: {exc}") from None
+        unknown = formula.names - set(symbols)
+        if unknown:
+            raise SpecError.at(problem.source, ("--at", name), f"unknown names in the value: {', '.join(sorted(unknown))}")
+        out[name] = formula.to_sympy(symbols)
+    return out
+
+
+def solve(
+    problem: ProblemSpec,
+    question_ids: list[str] | None = None,
+    at: Mapping[str, sp.Expr] | None = None,
+    budget: float | None = 5.0,
+) -> Solution:
+    """The answer key of ``problem`` (some or all questions), with ``at`` substituted."""
+    at = dict(at or {})
+    robot = problem.robot
+    symbols = robot.symbols()
+    questions = [problem.question(q) for q in question_ids] if question_ids else list(problem.questions)
+    subs = {symbols[name]: value for name, value in at.items()}
+    # substituted values may refer to each other (theta2=theta1): resolve to constants where possible
+    numeric_values = {k: v for k, v in subs.items() if not v.free_symbols}
+    answers = []
+    numeric_robot = None
+    for q in questions:
+        if q.ask in _NUMERIC_ASKS and not robot.trajectory and _needed(robot, q.ask) <= numeric_values.keys():
+            if numeric_robot is None:
+                numeric_robot = compile_robot(robot, {s.name: float(v) for s, v in numeric_values.items()})
+            answers.append((q.id, _numeric_answer(numeric_robot, robot, q.ask, numeric_values)))
+            continue
+        exact = answer_key(problem, [q.id], budget=budget if not subs else None, simplify=not subs)[q.id]
+        if subs:
+            exact = exact.xreplace(subs)
+            if exact.free_symbols:
+                exact = sp.ImmutableMatrix(exact.shape[0], exact.shape[1], [tidy(e, budget) for e in exact])
+            else:
+                exact = exact.evalf(15)
+        answers.append((q.id, sp.ImmutableMatrix(exact)))
+    return Solution(problem, tuple(answers), tuple(at.items()))
+
+
+def _needed(robot, ask: str) -> set:
+    """The symbols a dynamics answer depends on: parameters and q; qd for V; everything for tau."""
+    needed = {p.symbol for p in robot.parameters} | set(robot.q)
+    if ask in ("velocity_terms", "joint_torques"):
+        needed |= set(robot.qd)
+    if ask == "joint_torques":
+        needed |= set(robot.qdd)
+    return needed
+
+
+def _numeric_answer(nrobot, robot, ask: str, values) -> sp.ImmutableMatrix:
+    q = np.array([[float(values[s]) for s in robot.q]])
+    qd = np.array([[float(values[s]) for s in robot.qd]])
+    if ask == "joint_torques":
+        qdd = np.array([[float(values[s]) for s in robot.qdd]])
+        result = nrobot.tau(q, qd, qdd)[0].reshape(-1, 1)
+    else:
+        M, V, G = nrobot.dynamics(q, qd)
+        result = {"mass_matrix": M[0], "velocity_terms": V[0].reshape(-1, 1), "gravity_terms": G[0].reshape(-1, 1)}[ask]
+    return sp.ImmutableMatrix(result.shape[0], result.shape[1], [sp.Float(float(x), 15) for x in result.ravel()])

@@ -1,0 +1,701 @@
+"""Problem specifications: YAML problem files as validated, frozen value objects.
+
+A problem file describes a manipulator (a DH table, joint types, link masses,
+centres of mass, inertia tensors, gravity, an optional tool point) and the
+questions asked about it. :meth:`ProblemSpec.from_file` reads one;
+:meth:`ProblemSpec.from_mapping` validates already-parsed data. Every
+complaint names the file and the YAML path and says what was expected; all
+complaints of a file are reported together in one :class:`SpecError`.
+
+Expressions in a problem file (``l1 + 0.2``, ``pi/2``, ``90deg``) are read by
+the whitelist parser of :mod:`robograde.safeexpr`, never evaluated as code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import sympy as sp
+
+from .errors import Complaint, FormulaError, SpecError
+from .safeexpr import Formula, parse_formula
+from .yamlio import YamlLimits, load_yaml, read_text
+
+__all__ = [
+    "ASKS",
+    "Joint",
+    "Link",
+    "Parameter",
+    "ProblemSpec",
+    "Question",
+    "Robot",
+    "rate_names",
+]
+
+#: What a question may ask, with the keys each kind requires and allows.
+ASKS: Mapping[str, tuple[frozenset[str], frozenset[str]]] = {
+    "mass_matrix": (frozenset(), frozenset()),
+    "velocity_terms": (frozenset(), frozenset()),
+    "gravity_terms": (frozenset(), frozenset()),
+    "joint_torques": (frozenset(), frozenset()),
+    "transform": (frozenset({"from", "to"}), frozenset()),
+    "rotation": (frozenset({"from", "to"}), frozenset()),
+    "position": (frozenset({"from", "to"}), frozenset()),
+    "angular_velocity": (frozenset({"link", "frame"}), frozenset()),
+    "angular_acceleration": (frozenset({"link", "frame"}), frozenset()),
+    "linear_velocity": (frozenset({"link", "frame"}), frozenset()),
+    "linear_acceleration": (frozenset({"link", "frame"}), frozenset()),
+    "com_velocity": (frozenset({"link", "frame"}), frozenset()),
+    "com_acceleration": (frozenset({"link", "frame"}), frozenset()),
+    "jacobian": (frozenset({"frame"}), frozenset({"rows"})),
+    "jacobian_derivative": (frozenset({"frame"}), frozenset({"rows"})),
+    "cartesian_mass_matrix": (frozenset({"frame"}), frozenset({"rows"})),
+    "cartesian_velocity_terms": (frozenset({"frame"}), frozenset({"rows"})),
+    "cartesian_gravity_terms": (frozenset({"frame"}), frozenset({"rows"})),
+}
+
+_QUESTION_KEYS = frozenset({"id", "ask", "points", "scoring", "title", "prompt", "from", "to", "link", "frame", "rows"})
+_TOP_KEYS = frozenset(
+    {
+        "id", "title", "description", "convention", "parameters", "joints", "links", "gravity",
+        "tool", "trajectory", "questions", "aliases", "scoring", "reveal", "notes",
+    }
+)
+_JOINT_KEYS = frozenset({"type", "variable", "alpha", "a", "d", "theta", "name"})
+_LINK_KEYS = frozenset({"mass", "com", "inertia", "name"})
+_PARAM_KEYS = frozenset({"positive", "sample", "description", "nonzero"})
+_JOINT_TYPES = {"revolute": "revolute", "r": "revolute", "prismatic": "prismatic", "p": "prismatic"}
+_SCORINGS = ("per_entry", "all_or_nothing")
+_RESERVED = frozenset({"pi", "E", "t"})
+_IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*\Z")
+
+#: The time symbol of prescribed trajectories.
+TIME = sp.Symbol("t", real=True)
+
+
+def rate_names(variable: str) -> tuple[str, str]:
+    """Return the names of the first and second time derivatives of a joint variable."""
+    return f"{variable}_dot", f"{variable}_ddot"
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A constant symbol of the problem, with its assumptions and sample range."""
+
+    name: str
+    symbol: sp.Symbol
+    positive: bool = False
+    sample: tuple[float, float] | None = None
+    description: str = ""
+
+    def sample_range(self) -> tuple[float, float]:
+        """The range numeric checks draw this parameter from."""
+        if self.sample is not None:
+            return self.sample
+        return (0.5, 2.0) if self.positive else (-2.0, 2.0)
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One row of the DH table and the joint it moves.
+
+    For ``convention: modified`` (Craig) the row is (alpha_{i-1}, a_{i-1},
+    d_i, theta_i) and ^{i-1}T_i = Rx(alpha) Dx(a) Rz(theta) Dz(d) (Craig
+    eq. 3.6); for ``standard`` it is (theta_i, d_i, a_i, alpha_i) and
+    ^{i-1}T_i = Rz(theta) Dz(d) Dx(a) Rx(alpha).
+    """
+
+    index: int
+    type: str
+    variable: str
+    q: sp.Symbol
+    qd: sp.Symbol
+    qdd: sp.Symbol
+    alpha: sp.Expr
+    a: sp.Expr
+    d: sp.Expr
+    theta: sp.Expr
+
+    @property
+    def is_revolute(self) -> bool:
+        return self.type == "revolute"
+
+
+@dataclass(frozen=True)
+class Link:
+    """Mass properties of link i: m_i, ^iP_{C_i}, and ^{C_i}I_i (about the centre of mass)."""
+
+    index: int
+    mass: sp.Expr
+    com: tuple[sp.Expr, sp.Expr, sp.Expr]
+    inertia: sp.ImmutableMatrix
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A serial manipulator: joints, links, gravity in {0}, tool point in {N}.
+
+    ``trajectory`` maps a joint variable to a prescribed function of time
+    ``t``; answers are then expressed in ``t``.
+    """
+
+    convention: str
+    joints: tuple[Joint, ...]
+    links: tuple[Link, ...]
+    gravity: tuple[sp.Expr, sp.Expr, sp.Expr]
+    tool: tuple[sp.Expr, sp.Expr, sp.Expr]
+    parameters: tuple[Parameter, ...]
+    trajectory: tuple[tuple[str, sp.Expr], ...] = ()
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def q(self) -> tuple[sp.Symbol, ...]:
+        return tuple(j.q for j in self.joints)
+
+    @property
+    def qd(self) -> tuple[sp.Symbol, ...]:
+        return tuple(j.qd for j in self.joints)
+
+    @property
+    def qdd(self) -> tuple[sp.Symbol, ...]:
+        return tuple(j.qdd for j in self.joints)
+
+    def symbols(self) -> dict[str, sp.Symbol]:
+        """Every symbol an answer may use, by name: parameters, joint variables, rates, ``t``."""
+        table: dict[str, sp.Symbol] = {p.name: p.symbol for p in self.parameters}
+        for j in self.joints:
+            table[j.variable] = j.q
+            table[j.qd.name] = j.qd
+            table[j.qdd.name] = j.qdd
+        if self.trajectory:
+            table["t"] = TIME
+        return table
+
+    def trajectory_substitution(self) -> dict[sp.Symbol, sp.Expr]:
+        """q, qd, qdd -> their functions of t, for the prescribed joints."""
+        out: dict[sp.Symbol, sp.Expr] = {}
+        by_name = {j.variable: j for j in self.joints}
+        for name, expr in self.trajectory:
+            joint = by_name[name]
+            out[joint.q] = expr
+            out[joint.qd] = sp.diff(expr, TIME)
+            out[joint.qdd] = sp.diff(expr, TIME, 2)
+        return out
+
+
+@dataclass(frozen=True)
+class Question:
+    """One question of a problem: what is asked, of which link or frame, for how many points."""
+
+    id: str
+    ask: str
+    points: float
+    scoring: str
+    title: str = ""
+    link: int | None = None
+    frame: int | None = None
+    from_frame: int | None = None
+    to_frame: int | None = None
+    rows: tuple[int, ...] | None = None
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """A validated problem: the robot, its questions and grading policy."""
+
+    id: str
+    title: str
+    robot: Robot
+    questions: tuple[Question, ...]
+    aliases: tuple[tuple[str, str], ...] = ()
+    reveal: bool = True
+    source: str | None = None
+    digest: str = ""
+    description: str = ""
+
+    def question(self, qid: str) -> Question:
+        """The question with id ``qid``; a SpecError naming the known ids otherwise."""
+        for q in self.questions:
+            if q.id == qid:
+                return q
+        known = ", ".join(q.id for q in self.questions) or "none"
+        raise SpecError.at(self.source, ("questions",), f"no question {qid!r}; this problem has: {known}")
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike, *, limits: YamlLimits = YamlLimits()) -> "ProblemSpec":
+        """Read and validate a problem file."""
+        source = os.fspath(path)
+        text = read_text(source, error=SpecError, max_bytes=limits.max_bytes)
+        return cls.from_text(text, source=source, limits=limits)
+
+    @classmethod
+    def from_text(cls, text: str, *, source: str | None = None, limits: YamlLimits = YamlLimits()) -> "ProblemSpec":
+        """Validate a problem given as YAML text."""
+        data = load_yaml(text, source=source, error=SpecError, limits=limits)
+        digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        return cls.from_mapping(data, source=source, digest=digest)
+
+    @classmethod
+    def from_mapping(cls, data: Any, *, source: str | None = None, digest: str = "") -> "ProblemSpec":
+        """Validate parsed YAML data (a mapping) and build the problem."""
+        return _Builder(source).build(data, digest)
+
+
+# --------------------------------------------------------------------------- validation
+
+
+class _Builder:
+    """Collects every complaint about one problem file, then builds or raises."""
+
+    def __init__(self, source: str | None):
+        self.source = source
+        self.complaints: list[Complaint] = []
+        self.names_seen: dict[str, tuple] = {}
+
+    def fail(self, path: Sequence, message: str) -> None:
+        self.complaints.append(Complaint(self.source, path, message))
+
+    # -- primitive readers ------------------------------------------------------
+
+    def mapping(self, value: Any, path: Sequence, allowed: frozenset[str], what: str) -> dict | None:
+        if not isinstance(value, dict):
+            self.fail(path, f"expected a mapping ({what}), got {_show(value)}")
+            return None
+        for key in value:
+            if not isinstance(key, str):
+                self.fail(path, f"keys must be text, got {_show(key)}")
+            elif key not in allowed:
+                hint = _nearest(key, allowed)
+                self.fail(
+                    [*path, key],
+                    f"unknown key{f'; did you mean {hint!r}' if hint else ''} (allowed: {', '.join(sorted(allowed))})",
+                )
+        return value
+
+    def formula(self, value: Any, path: Sequence, *, degrees: bool = False) -> Formula | None:
+        """Read a number or an expression (never evaluated as code)."""
+        expected = "a number, an expression or '90deg'" if degrees else "a number or an expression"
+        if isinstance(value, bool) or value is None or isinstance(value, (list, dict)):
+            self.fail(path, f"expected {expected}, got {_show(value)}")
+            return None
+        if isinstance(value, float):
+            if not math.isfinite(value):
+                self.fail(path, f"expected a finite number, got {value}")
+                return None
+            text = repr(value)
+        elif isinstance(value, int):
+            text = str(value)
+        elif isinstance(value, str):
+            text = value
+        else:
+            self.fail(path, f"expected {expected}, got {_show(value)}")
+            return None
+        try:
+            formula = parse_formula(text, degrees=degrees)
+        except FormulaError as exc:
+            self.fail(path, f"expected {expected}: {exc}")
+            return None
+        for name in formula.names:
+            self.names_seen.setdefault(name, tuple(path))
+        return formula
+
+    def vector(self, value: Any, path: Sequence, what: str) -> list[Formula | None] | None:
+        if not isinstance(value, list) or len(value) != 3:
+            self.fail(path, f"expected {what}: a list of three numbers or expressions, got {_show(value)}")
+            return None
+        return [self.formula(v, [*path, k]) for k, v in enumerate(value)]
+
+    def frame_index(self, value: Any, path: Sequence, n: int, *, lowest: int = 0) -> int | None:
+        if isinstance(value, bool) or not isinstance(value, int) or not lowest <= value <= n:
+            self.fail(path, f"expected a frame number from {lowest} to {n}, got {_show(value)}")
+            return None
+        return value
+
+    # -- the file ---------------------------------------------------------------
+
+    def build(self, data: Any, digest: str) -> ProblemSpec:
+        top = self.mapping(data, (), _TOP_KEYS, "a problem")
+        if top is None:
+            raise SpecError(self.complaints)
+
+        pid = top.get("id")
+        if pid is None:
+            pid = Path(self.source).stem if self.source else "problem"
+        if not isinstance(pid, str) or not _ID.match(pid):
+            self.fail(("id",), f"expected an identifier (letters, digits, '-', '_', '.'), got {_show(pid)}")
+            pid = "problem"
+        title = top.get("title", "")
+        if not isinstance(title, str):
+            self.fail(("title",), f"expected text, got {_show(title)}")
+            title = ""
+        description = top.get("description", "")
+        if not isinstance(description, str):
+            self.fail(("description",), f"expected text, got {_show(description)}")
+            description = ""
+
+        convention = top.get("convention", "modified")
+        if convention not in ("modified", "standard"):
+            self.fail(("convention",), f"expected 'modified' (Craig) or 'standard', got {_show(convention)}")
+            convention = "modified"
+
+        raw_joints = top.get("joints")
+        if not isinstance(raw_joints, list) or not raw_joints:
+            self.fail(("joints",), f"expected a non-empty list of DH rows, got {_show(raw_joints)}")
+            raw_joints = []
+        joints = [self.joint(j, k, convention) for k, j in enumerate(raw_joints)]
+        variables = [j["variable"] for j in joints if j is not None]
+        if len(set(variables)) != len(variables):
+            self.fail(("joints",), f"joint variables must be distinct, got {variables}")
+
+        raw_links = top.get("links")
+        if not isinstance(raw_links, list):
+            self.fail(("links",), f"expected a list with one entry per joint, got {_show(raw_links)}")
+            raw_links = []
+        elif len(raw_links) != len(raw_joints):
+            self.fail(("links",), f"expected {len(raw_joints)} links (one per joint), got {len(raw_links)}")
+        links = [self.link(v, k) for k, v in enumerate(raw_links)]
+
+        gravity = self.vector(top.get("gravity", [0, 0, 0]), ("gravity",), "the gravitational acceleration in {0}")
+        tool = None
+        if "tool" in top:
+            raw_tool = self.mapping(top["tool"], ("tool",), frozenset({"position"}), "the tool point")
+            if raw_tool is not None:
+                tool = self.vector(raw_tool.get("position"), ("tool", "position"), "the tool point in frame {N}")
+
+        trajectory: dict[str, Formula] = {}
+        raw_traj = top.get("trajectory", {})
+        if isinstance(raw_traj, dict):
+            for name, expr in raw_traj.items():
+                if name not in variables:
+                    self.fail(("trajectory", name), f"not a joint variable; the joint variables are {variables}")
+                    continue
+                f = self.formula(expr, ("trajectory", name))
+                if f is not None:
+                    trajectory[name] = f
+        else:
+            self.fail(("trajectory",), f"expected a mapping from joint variables to functions of t, got {_show(raw_traj)}")
+
+        declared = self.parameters(top.get("parameters", {}))
+        aliases = self.aliases(top.get("aliases", {}))
+        scoring = top.get("scoring", "per_entry")
+        if scoring not in _SCORINGS:
+            self.fail(("scoring",), f"expected one of {', '.join(_SCORINGS)}, got {_show(scoring)}")
+            scoring = "per_entry"
+        reveal = top.get("reveal", True)
+        if not isinstance(reveal, bool):
+            self.fail(("reveal",), f"expected true or false, got {_show(reveal)}")
+            reveal = True
+
+        n = len(raw_joints)
+        questions = self.questions(top.get("questions"), n, scoring)
+        if self.complaints:
+            raise SpecError(self.complaints)
+
+        robot = self.robot(convention, joints, links, gravity, tool, trajectory, declared, variables)
+        if self.complaints:
+            raise SpecError(self.complaints)
+        symbols = robot.symbols()
+        for alias, target in aliases:
+            if target not in symbols:
+                self.fail(("aliases", alias), f"target {target!r} is not a symbol of this problem")
+            if alias in symbols:
+                self.fail(("aliases", alias), f"{alias!r} is already a symbol of this problem")
+        if self.complaints:
+            raise SpecError(self.complaints)
+        return ProblemSpec(
+            id=pid,
+            title=title,
+            robot=robot,
+            questions=tuple(questions),
+            aliases=tuple(aliases),
+            reveal=reveal,
+            source=self.source,
+            digest=digest,
+            description=description,
+        )
+
+    def joint(self, raw: Any, k: int, convention: str) -> dict | None:
+        path = ("joints", k)
+        row = self.mapping(raw, path, _JOINT_KEYS, "a DH row with type, variable, alpha, a, d, theta")
+        if row is None:
+            return None
+        out: dict[str, Any] = {}
+        jtype = row.get("type")
+        if not isinstance(jtype, str) or jtype.lower() not in _JOINT_TYPES:
+            self.fail([*path, "type"], f"expected 'revolute', 'prismatic', 'R' or 'P', got {_show(jtype)}")
+            return None
+        out["type"] = _JOINT_TYPES[jtype.lower()]
+        variable = row.get("variable")
+        if not isinstance(variable, str) or not _IDENT.match(variable) or variable in _RESERVED:
+            self.fail([*path, "variable"], f"expected a symbol name such as theta{k + 1} or d{k + 1}, got {_show(variable)}")
+            return None
+        out["variable"] = variable
+        for key in ("alpha", "a", "d", "theta"):
+            if key not in row:
+                self.fail([*path, key], "missing; every DH row needs alpha, a, d and theta")
+                out[key] = None
+                continue
+            out[key] = self.formula(row[key], [*path, key], degrees=key in ("alpha", "theta"))
+        moving = "theta" if out["type"] == "revolute" else "d"
+        for key in ("alpha", "a", "d", "theta"):
+            f = out.get(key)
+            if f is None:
+                continue
+            if key == moving and variable not in f.names:
+                self.fail([*path, key], f"a {out['type']} joint's {key} must contain its variable {variable!r}, got {str(f)!r}")
+            if key != moving and variable in f.names:
+                self.fail([*path, key], f"the joint variable {variable!r} may appear only in {moving}")
+        return out
+
+    def link(self, raw: Any, k: int) -> dict | None:
+        path = ("links", k)
+        row = self.mapping(raw, path, _LINK_KEYS, "a link with mass, com and inertia")
+        if row is None:
+            return None
+        out: dict[str, Any] = {}
+        for key in ("mass", "com", "inertia"):
+            if key not in row:
+                self.fail([*path, key], "missing; every link needs mass, com and inertia (0 for a point mass)")
+        out["mass"] = self.formula(row.get("mass", 0), [*path, "mass"])
+        out["com"] = self.vector(row.get("com", [0, 0, 0]), [*path, "com"], "the centre of mass in frame {i}")
+        out["inertia"] = self.inertia(row.get("inertia", 0), [*path, "inertia"])
+        return out
+
+    def inertia(self, raw: Any, path: Sequence) -> list[list[Formula | None]] | None:
+        expected = "0 (a point mass), three diagonal moments [Ixx, Iyy, Izz] or a symmetric 3x3 list"
+        if raw == 0 and not isinstance(raw, bool):
+            zero = parse_formula("0")
+            return [[zero] * 3 for _ in range(3)]
+        if isinstance(raw, list) and len(raw) == 3 and not any(isinstance(v, list) for v in raw):
+            diag = [self.formula(v, [*path, k]) for k, v in enumerate(raw)]
+            zero = parse_formula("0")
+            return [[diag[r] if r == c else zero for c in range(3)] for r in range(3)]
+        if isinstance(raw, list) and len(raw) == 3 and all(isinstance(r, list) and len(r) == 3 for r in raw):
+            return [[self.formula(v, [*path, r, c]) for c, v in enumerate(row)] for r, row in enumerate(raw)]
+        self.fail(path, f"expected {expected}, got {_show(raw)}")
+        return None
+
+    def parameters(self, raw: Any) -> dict[str, dict]:
+        if not isinstance(raw, dict):
+            self.fail(("parameters",), f"expected a mapping from symbol names to attributes, got {_show(raw)}")
+            return {}
+        out: dict[str, dict] = {}
+        for name, attrs in raw.items():
+            path = ("parameters", name)
+            if not isinstance(name, str) or not _IDENT.match(name) or name in _RESERVED:
+                self.fail(path, f"expected a symbol name (letters, digits, '_'; not pi, E or t), got {_show(name)}")
+                continue
+            if attrs is None:
+                attrs = {}
+            attrs = self.mapping(attrs, path, _PARAM_KEYS, "parameter attributes such as {positive: true, sample: [0.5, 2]}")
+            if attrs is None:
+                continue
+            info: dict[str, Any] = {"positive": False, "sample": None, "description": ""}
+            for flag in ("positive", "nonzero"):
+                if flag in attrs and not isinstance(attrs[flag], bool):
+                    self.fail([*path, flag], f"expected true or false, got {_show(attrs[flag])}")
+            info["positive"] = attrs.get("positive") is True
+            if "sample" in attrs:
+                s = attrs["sample"]
+                ok = (
+                    isinstance(s, list)
+                    and len(s) == 2
+                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in s)
+                    and s[0] < s[1]
+                )
+                if not ok:
+                    self.fail([*path, "sample"], f"expected a range [low, high] with low < high, got {_show(s)}")
+                elif info["positive"] and s[0] <= 0:
+                    self.fail([*path, "sample"], f"a positive parameter needs a positive range, got {_show(s)}")
+                else:
+                    info["sample"] = (float(s[0]), float(s[1]))
+            if "description" in attrs:
+                info["description"] = str(attrs["description"])
+            out[name] = info
+        return out
+
+    def aliases(self, raw: Any) -> list[tuple[str, str]]:
+        if not isinstance(raw, dict):
+            self.fail(("aliases",), f"expected a mapping such as {{B: b}}, got {_show(raw)}")
+            return []
+        out = []
+        for alias, target in raw.items():
+            if not isinstance(alias, str) or not _IDENT.match(alias) or not isinstance(target, str):
+                self.fail(("aliases", str(alias)), f"expected a name mapped to a symbol name, got {_show(alias)}: {_show(target)}")
+                continue
+            out.append((alias, target))
+        return out
+
+    def questions(self, raw: Any, n: int, default_scoring: str) -> list[Question]:
+        if not isinstance(raw, list) or not raw:
+            self.fail(("questions",), f"expected a non-empty list of questions, got {_show(raw)}")
+            return []
+        out: list[Question] = []
+        seen: set[str] = set()
+        for k, item in enumerate(raw):
+            path = ("questions", k)
+            q = self.mapping(item, path, _QUESTION_KEYS, "a question with id, ask and points")
+            if q is None:
+                continue
+            qid = q.get("id")
+            if isinstance(qid, (int, float)) and not isinstance(qid, bool):
+                qid = str(qid)
+            if not isinstance(qid, str) or not _ID.match(qid):
+                self.fail([*path, "id"], f"expected an identifier, got {_show(qid)}")
+                continue
+            if qid in seen:
+                self.fail([*path, "id"], f"duplicate question id {qid!r}")
+            seen.add(qid)
+            ask = q.get("ask")
+            if ask not in ASKS:
+                hint = _nearest(str(ask), ASKS)
+                self.fail(
+                    [*path, "ask"],
+                    f"expected one of {', '.join(ASKS)}{f'; did you mean {hint!r}' if hint else ''}, got {_show(ask)}",
+                )
+                continue
+            required, optional = ASKS[ask]
+            for key in required - q.keys():
+                self.fail([*path, key], f"missing; '{ask}' needs {', '.join(sorted(required))}")
+            for key in ({"from", "to", "link", "frame", "rows"} & q.keys()) - required - optional:
+                self.fail([*path, key], f"not used by '{ask}'")
+            points = q.get("points", 1)
+            if isinstance(points, bool) or not isinstance(points, (int, float)) or not math.isfinite(points) or points < 0:
+                self.fail([*path, "points"], f"expected a number of points >= 0, got {_show(points)}")
+                points = 0
+            scoring = q.get("scoring", default_scoring)
+            if scoring not in _SCORINGS:
+                self.fail([*path, "scoring"], f"expected one of {', '.join(_SCORINGS)}, got {_show(scoring)}")
+            title = q.get("title", q.get("prompt", ""))
+            link = self.frame_index(q["link"], [*path, "link"], n, lowest=1) if "link" in q else None
+            frame = self.frame_index(q["frame"], [*path, "frame"], n) if "frame" in q else None
+            from_frame = self.frame_index(q["from"], [*path, "from"], n) if "from" in q else None
+            to_frame = self.frame_index(q["to"], [*path, "to"], n) if "to" in q else None
+            rows = None
+            if "rows" in q:
+                r = q["rows"]
+                if (
+                    not isinstance(r, list)
+                    or not r
+                    or any(isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 5 for v in r)
+                    or len(set(r)) != len(r)
+                ):
+                    self.fail([*path, "rows"], f"expected distinct row numbers 0 to 5 (0-2: linear, 3-5: angular), got {_show(r)}")
+                else:
+                    rows = tuple(r)
+            out.append(
+                Question(
+                    id=qid,
+                    ask=ask,
+                    points=float(points),
+                    scoring=scoring if scoring in _SCORINGS else default_scoring,
+                    title=str(title),
+                    link=link,
+                    frame=frame,
+                    from_frame=from_frame,
+                    to_frame=to_frame,
+                    rows=rows,
+                )
+            )
+        return out
+
+    def robot(self, convention, joints, links, gravity, tool, trajectory, declared, variables) -> Robot:
+        names = set(self.names_seen) | set(declared)
+        for name in names:
+            if name in ("pi", "E"):
+                continue
+            if not _IDENT.match(name):
+                self.fail(self.names_seen.get(name, ("parameters",)), f"{name!r} is not a valid symbol name")
+        rate_clash = {n for v in variables for n in rate_names(v)} & names
+        for name in sorted(rate_clash):
+            self.fail(self.names_seen.get(name, ("parameters", name)), f"{name!r} is reserved for a joint rate")
+        for name in sorted(set(declared) & set(variables)):
+            self.fail(("parameters", name), f"{name!r} is a joint variable, not a constant parameter")
+        if "t" in self.names_seen and not trajectory:
+            self.fail(self.names_seen["t"], "'t' (time) may appear only in a trajectory")
+        params: dict[str, Parameter] = {}
+        for name in sorted(names - set(variables) - {"t"}):
+            info = declared.get(name, {"positive": False, "sample": None, "description": ""})
+            symbol = sp.Symbol(name, positive=True) if info["positive"] else sp.Symbol(name, real=True)
+            params[name] = Parameter(name, symbol, info["positive"], info["sample"], info["description"])
+        if self.complaints:
+            return None  # type: ignore[return-value]
+        table: dict[str, sp.Basic] = {n: p.symbol for n, p in params.items()}
+        joint_objs: list[Joint] = []
+        for k, j in enumerate(joints, start=1):
+            v = j["variable"]
+            q = sp.Symbol(v, real=True)
+            qd_name, qdd_name = rate_names(v)
+            table[v] = q
+            joint_objs.append(
+                Joint(
+                    index=k,
+                    type=j["type"],
+                    variable=v,
+                    q=q,
+                    qd=sp.Symbol(qd_name, real=True),
+                    qdd=sp.Symbol(qdd_name, real=True),
+                    alpha=j["alpha"].to_sympy(table),
+                    a=j["a"].to_sympy(table),
+                    d=j["d"].to_sympy(table),
+                    theta=j["theta"].to_sympy(table),
+                )
+            )
+        for j in joint_objs:
+            moving = j.theta if j.is_revolute else j.d
+            if sp.diff(moving, j.q) != 1 or sp.diff(moving, j.q, 2) != 0:
+                key = "theta" if j.is_revolute else "d"
+                self.fail(("joints", j.index - 1, key), f"expected {j.variable} plus a constant offset, got {moving}")
+        link_objs = []
+        for k, link in enumerate(links, start=1):
+            mass = link["mass"].to_sympy(table)
+            com = tuple(c.to_sympy(table) for c in link["com"])
+            inertia = sp.ImmutableMatrix(3, 3, [e.to_sympy(table) for row in link["inertia"] for e in row])
+            if inertia != inertia.T:
+                self.fail(("links", k - 1, "inertia"), "an inertia tensor must be symmetric")
+            link_objs.append(Link(k, mass, com, inertia))  # type: ignore[arg-type]
+        traj_t = dict(table, t=TIME)
+        traj = tuple((name, f.to_sympy(traj_t)) for name, f in trajectory.items())
+        for name, f in trajectory.items():
+            if set(f.names) & set(variables):
+                self.fail(("trajectory", name), "a trajectory is a function of t and the parameters, not of joint variables")
+        return Robot(
+            convention=convention,
+            joints=tuple(joint_objs),
+            links=tuple(link_objs),
+            gravity=tuple(g.to_sympy(table) for g in gravity),  # type: ignore[arg-type]
+            tool=tuple(c.to_sympy(table) for c in tool) if tool else (sp.Integer(0),) * 3,  # type: ignore[arg-type]
+            parameters=tuple(params.values()),
+            trajectory=traj,
+        )
+
+
+def _show(value: Any) -> str:
+    """A short rendering of a YAML value for an error message."""
+    if value is None:
+        return "nothing"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        text = value if len(value) <= 40 else value[:37] + "..."
+        return repr(text)
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _nearest(word: str, choices: Iterable[str]) -> str | None:
+    """The closest choice to ``word`` (a typo hint), or None."""
+    import difflib
+
+    found = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return found[0] if found else None

@@ -1,0 +1,55 @@
+"""Shared fixtures: the bundled problems, loaded once per test session."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from robograde.spec import ProblemSpec
+
+ROOT = Path(__file__).resolve().parent.parent
+PROBLEMS = ROOT / "problems"
+SOLUTIONS = ROOT / "solutions"
+
+BUNDLED = sorted(p.stem for p in PROBLEMS.glob("*.yaml"))
+#: Bundled problems small enough for exact symbolic checks in the default run.
+SYMBOLIC = [name for name in BUNDLED if name not in ("puma560", "puma560-arm3")]
+
+
+def load(name: str) -> ProblemSpec:
+    """A bundled problem by file stem."""
+    return ProblemSpec.from_file(PROBLEMS / f"{name}.yaml")
+
+
+@pytest.fixture(scope="session")
+def problem():
+    """Factory: problem(name) -> the bundled ProblemSpec (cached)."""
+    cache: dict[str, ProblemSpec] = {}
+
+    def get(name: str) -> ProblemSpec:
+        if name not in cache:
+            cache[name] = load(name)
+        return cache[name]
+
+    return get
+
+
+@pytest.fixture(scope="session")
+def craig_rr(problem):
+    return problem("craig-6.7-planar-rr")
+
+
+@pytest.fixture(scope="session")
+def seed_q1(problem):
+    return problem("seed-q1-one-link")
+
+
+@pytest.fixture(scope="session")
+def seed_q2(problem):
+    return problem("seed-q2-pr")
+
+
+@pytest.fixture(scope="session")
+def seed_q3(problem):
+    return problem("seed-q3-pr-cartesian")
