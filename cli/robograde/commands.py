@@ -14,7 +14,8 @@ import click
 
 from . import __version__
 from .errors import RobogradeError
-from .report import solution_json, solution_latex, solution_text, solution_yaml
+from .grade import check_file
+from .report import result_json, result_text, solution_json, solution_latex, solution_text, solution_yaml, template_yaml
 from .solving import parse_values, solve
 from .spec import ProblemSpec
 
@@ -73,6 +74,39 @@ def solve_command(problem, questions, fmt, at, budget):
     solution = solve(spec, list(questions) or None, parse_values(spec, _assignments(at)), budget=budget)
     render = {"text": solution_text, "latex": solution_latex, "json": solution_json, "yaml": solution_yaml}[fmt]
     click.echo(render(solution), nl=False)
+
+
+@cli.command("check")
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.argument("submission", type=click.Path(dir_okay=False))
+@click.option("--format", "-f", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
+@click.option("--reveal/--no-reveal", default=False, show_default=True, help="Show the expected answers of wrong entries.")
+@click.option("--color/--no-color", default=None, help="Colour the text report (default: when on a terminal).")
+@reports_errors
+def check_command(problem, submission, fmt, reveal, color):
+    """Check SUBMISSION against PROBLEM. Exit 0 when all correct, 1 when not, 2 on unusable input."""
+    spec = ProblemSpec.from_file(problem)
+    result = check_file(spec, submission, reveal=reveal)
+    if fmt == "json":
+        click.echo(result_json(result), nl=False)
+    else:
+        use_color = sys.stdout.isatty() if color is None else color
+        click.echo(result_text(result, color=use_color), nl=False)
+    sys.exit(0 if result.all_correct else 1)
+
+
+@cli.command("template")
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("--output", "-o", type=click.Path(dir_okay=False, writable=True), help="Write here instead of stdout.")
+@reports_errors
+def template_command(problem, output):
+    """Write a blank submission for PROBLEM: the questions, their shapes and the symbols allowed."""
+    text = template_yaml(ProblemSpec.from_file(problem))
+    if output:
+        with open(output, "w", encoding="utf-8") as handle:
+            handle.write(text)
+    else:
+        click.echo(text, nl=False)
 
 
 def main(argv=None):

@@ -314,7 +314,8 @@ def compare(
                 entries.append(EntryVerdict((r, c), "correct"))
             else:
                 bad = idx[np.flatnonzero(~ok)[0]]
-                point = tuple((name, float(values[name][bad])) for name in pr.order)
+                relevant = rows[r][c].names | {s.name for s in qref.exact[r, c].free_symbols}
+                point = tuple((name, float(values[name][bad])) for name in pr.order if name in relevant)
                 codes = _entry_mistakes(a[idx], b[idx], scale, qref, r, c, values, idx)
                 entries.append(
                     EntryVerdict((r, c), "incorrect", mistakes=codes, counterexample=point,
@@ -492,7 +493,7 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
             out.append(f"{where}could not be compared (undefined at most sample points).")
             continue
         sentence = " ".join(MISTAKES[c] for c in e.mistakes) or "not equal to the correct value."
-        if e.counterexample is not None:
+        if e.counterexample:
             point = ", ".join(f"{n}={_fmt(v)}" for n, v in e.counterexample)
             detail = f" For example at {point} it gives {_fmt(e.got)}"
             detail += f" instead of {_fmt(e.expected)}." if reveal else "."

@@ -14,10 +14,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .compare import ProblemReference, Verdict, compare
-from .parse import Submission
+from .errors import SubmissionError
+from .parse import Submission, read_submissions
 from .spec import ProblemSpec, Question
 
-__all__ = ["QuestionResult", "SubmissionResult", "grade_submission"]
+__all__ = ["QuestionResult", "SubmissionResult", "check_file", "grade_submission"]
 
 
 @dataclass(frozen=True)
@@ -85,3 +86,21 @@ def grade_submission(
         results.append(QuestionResult(question, verdict))
     notes = tuple(f"answer to unknown question {q!r} ignored" for q in submission.unknown_questions)
     return SubmissionResult(problem, submission.student, tuple(results), submission.source, notes)
+
+
+def check_file(
+    problem: ProblemSpec,
+    path,
+    *,
+    reveal: bool = False,
+    symbolic_budget: float | None = 1.0,
+    reference: ProblemReference | None = None,
+) -> SubmissionResult:
+    """Read a submission file and grade its document for ``problem`` (``robograde check``)."""
+    submissions = [s for s in read_submissions(path, {problem.id: problem}) if s.problem_id == problem.id]
+    if len(submissions) != 1:
+        raise SubmissionError.at(
+            str(path), ("problem",), f"expected one submission for {problem.id!r}, found {len(submissions)}"
+        )
+    ref = reference or ProblemReference(problem)
+    return grade_submission(submissions[0], ref, symbolic_budget=symbolic_budget, reveal=reveal)

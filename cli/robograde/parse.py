@@ -167,45 +167,65 @@ class Submission:
         return None
 
 
-def _entry_text(value: Any, path: str) -> str:
-    if isinstance(value, bool) or value is None:
-        raise FormulaError(f"{path}: expected a number or an expression, got {value!r}")
+def _entry_text(value: Any) -> str:
+    if value is None:
+        raise FormulaError("this entry is empty; every entry needs a value (0 where it is zero)")
+    if isinstance(value, bool):
+        raise FormulaError(f"expected a number or an expression, got {str(value).lower()}")
     if isinstance(value, (int, float)):
         return repr(value) if isinstance(value, float) else str(value)
     if isinstance(value, str):
         return value
-    raise FormulaError(f"{path}: expected a number or an expression, got a {type(value).__name__}")
+    raise FormulaError(f"expected a number or an expression, got a {type(value).__name__}")
 
 
 def _read_answer(qid: str, value: Any, resolver: NameResolver) -> Answer:
+    """Parse one answer; any problem makes it invalid with a message naming its YAML path."""
     hits: set = set()
 
     def resolve(name: str):
         return resolver(name, hits)
 
+    def entry(v: Any, where: str) -> Formula:
+        try:
+            return parse_formula(_entry_text(v), resolve=resolve, limits=_LIMITS)
+        except FormulaError as exc:
+            raise FormulaError(f"answers.{qid}{where}: {exc}") from None
+
     try:
         if isinstance(value, str):
-            rows = parse_matrix(value, resolve=resolve, limits=_LIMITS)
+            try:
+                rows = parse_matrix(value, resolve=resolve, limits=_LIMITS)
+            except FormulaError as exc:
+                raise FormulaError(f"answers.{qid}: {exc}") from None
         elif isinstance(value, list):
             if not value:
-                raise FormulaError("an empty list is not an answer")
+                raise FormulaError(f"answers.{qid}: an empty list is not an answer")
             if all(isinstance(r, list) for r in value):
-                rows = [
-                    [parse_formula(_entry_text(v, f"[{i}][{j}]"), resolve=resolve, limits=_LIMITS) for j, v in enumerate(r)]
-                    for i, r in enumerate(value)
-                ]
+                rows = [[entry(v, f"[{i}][{j}]") for j, v in enumerate(r)] for i, r in enumerate(value)]
                 widths = {len(r) for r in rows}
                 if len(widths) != 1 or 0 in widths:
-                    raise FormulaError(f"rows have different lengths {sorted(widths)}; a matrix needs equal rows")
+                    raise FormulaError(f"answers.{qid}: rows have {sorted(widths)} entries; a matrix needs rows of equal length")
             elif any(isinstance(r, (list, dict)) for r in value):
-                raise FormulaError("mixes rows and entries; write a list of rows [[a, b], [c, d]] or a flat column [a, b]")
+                raise FormulaError(
+                    f"answers.{qid}: mixes rows and entries; write a list of rows [[a, b], [c, d]] or a flat column [a, b]"
+                )
             else:
-                rows = [[parse_formula(_entry_text(v, f"[{i}]"), resolve=resolve, limits=_LIMITS)] for i, v in enumerate(value)]
+                rows = [[entry(v, f"[{i}]")] for i, v in enumerate(value)]
         else:
-            rows = [[parse_formula(_entry_text(value, "answer"), resolve=resolve, limits=_LIMITS)]]
+            rows = [[entry(value, "")]]
     except FormulaError as exc:
         return Answer(qid, None, error=str(exc), text=_short(value))
     return Answer(qid, tuple(tuple(r) for r in rows), None, tuple(sorted(hits)), _short(value))
+
+
+def _blank(value: Any) -> bool:
+    """An answer left as the template wrote it (null entries only) counts as not given."""
+    if value is None:
+        return True
+    if isinstance(value, list):
+        return bool(value) and all(_blank(v) for v in value)
+    return False
 
 
 def _short(value: Any) -> str:
@@ -240,7 +260,7 @@ def parse_submission(
     parsed = []
     for key, value in answers.items():
         qid = str(key)
-        if qid in known:
+        if qid in known and not _blank(value):
             parsed.append(_read_answer(qid, value, resolver))
     extra = tuple(sorted(str(k) for k in answers if str(k) not in known))
     return Submission(pid, None if student is None else str(student), tuple(parsed), source, digest, extra)

@@ -13,6 +13,7 @@ import re
 import sympy as sp
 import yaml
 
+from .engine import expected_shape
 from .solving import Solution
 from .spec import ProblemSpec, Question
 
@@ -168,3 +169,97 @@ def solution_json(solution: Solution) -> str:
 
 def solution_yaml(solution: Solution) -> str:
     return yaml.safe_dump(solution_data(solution), sort_keys=False, allow_unicode=True, width=1000)
+
+
+# --------------------------------------------------------------------------- grading results
+
+_MARKS = {"correct": "✔", "partial": "◐", "incorrect": "✘", "invalid": "!", "missing": "–"}
+_COLOURS = {"correct": "32", "partial": "33", "incorrect": "31", "invalid": "35", "missing": "90"}
+
+
+def _paint(text: str, status: str, color: bool) -> str:
+    return f"\x1b[{_COLOURS[status]}m{text}\x1b[0m" if color else text
+
+
+def result_text(result, *, color: bool = False) -> str:
+    """A friendly per-question report of a graded submission."""
+    problem = result.problem
+    head = f"{problem.title or problem.id} ({problem.id})"
+    lines = [head]
+    if result.source:
+        lines.append(f"submission: {result.source}" + (f"  student: {result.student}" if result.student else ""))
+    lines.append("")
+    for r in result.results:
+        v = r.verdict
+        mark = _paint(_MARKS[v.status], v.status, color)
+        how = f" ({v.method})" if v.status == "correct" else ""
+        lines.append(f"{mark} {r.question.id}: {describe(r.question)}: {v.status}{how}, {r.score:g}/{r.max_score:g}")
+        if v.status != "correct":
+            for text in v.feedback:
+                lines.append(f"    {text}")
+            for m in v.mistakes:
+                if m.message not in v.feedback and not any(m.message in f for f in v.feedback):
+                    lines.append(f"    [{m.code}] {m.message}")
+        elif v.mistakes:
+            for m in v.mistakes:
+                lines.append(f"    note [{m.code}] {m.message}")
+    for note in result.notes:
+        lines.append(f"note: {note}")
+    lines += ["", f"score: {result.score:g} / {result.max_score:g}"]
+    return "\n".join(lines) + "\n"
+
+
+def result_data(result) -> dict:
+    """The JSON contract of ``robograde check --format json``."""
+    questions = []
+    for r in result.results:
+        v = r.verdict
+        questions.append(
+            {
+                "id": r.question.id,
+                "verdict": v.status,
+                "score": r.score,
+                "max_score": r.max_score,
+                "method": v.method,
+                "entries": [{"index": list(e.index), "verdict": e.verdict} for e in v.entries],
+                "mistakes": list(v.mistake_codes),
+                "feedback": list(v.feedback),
+            }
+        )
+    data = {"problem": result.problem.id, "score": result.score, "max_score": result.max_score, "questions": questions}
+    if result.student:
+        data["student"] = result.student
+    if result.notes:
+        data["notes"] = list(result.notes)
+    return data
+
+
+def result_json(result) -> str:
+    return json.dumps(result_data(result), indent=2, ensure_ascii=False) + "\n"
+
+
+def template_yaml(problem: ProblemSpec) -> str:
+    """A blank submission for ``problem``: every question with its shape, the symbols allowed."""
+    robot = problem.robot
+    symbols = sorted(robot.symbols())
+    lines = [
+        f"# robograde submission for {problem.id}: {problem.title}".rstrip(": "),
+        "# Replace every ~ with an expression: + - * / ** (or ^), numbers, sin cos tan atan2 sqrt exp log ...",
+        f"# Symbols: {', '.join(symbols)}",
+    ]
+    revolute = [j for j in robot.joints if j.is_revolute]
+    if revolute:
+        lines.append(f"# Shorthand: c{revolute[0].index} = cos({revolute[0].variable}), s{revolute[0].index} = sin(...),"
+                     " c12 = cos(theta1 + theta2) for revolute joints")
+    if problem.aliases:
+        lines.append("# Also accepted: " + ", ".join(f"{a} for {t}" for a, t in problem.aliases))
+    lines += [f"problem: {problem.id}", "student: your-id", "answers:"]
+    for q in problem.questions:
+        rows, cols = expected_shape(robot, q)
+        lines.append(f"  # {q.id}: {describe(q)} ({rows}x{cols}, {q.points:g} points)")
+        if cols == 1:
+            body = "[" + ", ".join(["~"] * rows) + "]"
+        else:
+            body = "[" + ", ".join("[" + ", ".join(["~"] * cols) + "]" for _ in range(rows)) + "]"
+        lines.append(f"  {q.id}: {body}")
+    return "\n".join(lines) + "\n"

@@ -112,12 +112,10 @@ _NAME_RE = re.compile(
     r"[^\x00-\x40\x5b-\x5e\x60\x7b-\x7f\s][^\x00-\x2f\x3a-\x40\x5b-\x5e\x60\x7b-\x7f\s]*"
 )
 _TOKEN_RE = re.compile(
-    r"(?P<space>\s+)"
-    r"|(?P<num>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)"
+    r"\s*(?:(?P<num>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)"
     rf"|(?P<name>{_NAME_RE.pattern})"
     r"|(?P<op>\*\*|//|==|!=|<=|>=|[-+*/^(),\[\]])"
-    r"|(?P<bad>.)",
-    re.S,
+    r"|(?P<bad>\S))"
 )
 _OPERAND = "expected a number, a name or '('"
 #: Operator symbol -> (instruction, inverse flag, precedence). Unary minus
@@ -163,22 +161,19 @@ def _tokenize(text: str, limits: Limits, degrees: bool) -> list[_Token]:
     """
     if not isinstance(text, str):
         raise TypeError(f"a formula must be a str, not {type(text).__name__}")
-    for stage in range(2):
+    for normalised in (False, True):
         if len(text) > limits.max_chars:
             raise FormulaError(
                 f"the formula is {len(text)} characters long; at most {limits.max_chars} are allowed"
             )
-        if stage == 0:
+        if not normalised:
             text = unicodedata.normalize("NFC", text)
     tokens: list[_Token] = []
-    pos, end = 0, len(text)
-    while pos < end:
-        match = _TOKEN_RE.match(text, pos)
-        kind, word, col = match.lastgroup, match.group(), pos + 1
-        pos = match.end()
-        if kind == "space":
-            continue
-        if len(tokens) >= limits.max_tokens:
+    pos, scan, max_tokens = 0, _TOKEN_RE.match, limits.max_tokens
+    while (match := scan(text, pos)) is not None:
+        kind = match.lastgroup
+        word, col, pos = match.group(kind), match.start(kind) + 1, match.end()
+        if len(tokens) >= max_tokens:
             raise FormulaError(
                 f"the formula has more than {limits.max_tokens} tokens; simplify it", column=col
             )
@@ -200,7 +195,7 @@ def _tokenize(text: str, limits: Limits, degrees: bool) -> list[_Token]:
             tokens.append(_Token("op", word, col))
         else:
             raise _bad_char(word, col, tokens)
-    tokens.append(_Token("end", "", end + 1))
+    tokens.append(_Token("end", "", len(text) + 1))
     return tokens
 
 
@@ -215,6 +210,8 @@ def _bad_char(word: str, col: int, tokens: list[_Token]) -> FormulaError:
 
 def _number(word: str, degrees: bool, col: int, limits: Limits) -> _Number:
     """Read a number literal exactly, refusing too many digits or a huge exponent."""
+    if word.isdigit() and len(word) <= limits.max_int_digits:
+        return _Number(int(word), 0, False, degrees, float(word))
     mantissa, _, exponent = word.lower().partition("e")
     whole, point, frac = mantissa.partition(".")
     whole, frac = whole.lstrip("0"), frac.rstrip("0")
@@ -420,13 +417,10 @@ def _check_function(name: str, col: int) -> None:
     if name in _CONSTANTS:
         raise FormulaError(f"{name!r} is a constant, not a function; write {name}*(...)",
                            column=col)
-    similar = [f for f in _FUNCTIONS if f.lower() == name.lower()]
-    hint = f" (did you mean {similar[0]!r}?)" if similar else ""
-    raise FormulaError(
-        f"unknown function {name!r}{hint}; allowed functions are {', '.join(_FUNCTIONS)}; "
-        f"to multiply write {name}*(...)",
-        column=col,
-    )
+    similar = [f" (did you mean {f!r}?)" for f in _FUNCTIONS if f.lower() == name.lower()]
+    multiply = "" if name in _BUILTIN_NAMES else f"; to multiply write {name}*(...)"
+    raise FormulaError(f"unknown function {name!r}{''.join(similar)}; allowed functions are "
+                       f"{', '.join(_FUNCTIONS)}{multiply}", column=col)
 
 
 def _resolve(tok: _Token, resolve: Callable[[str], str | Formula] | None) -> list:
@@ -458,13 +452,14 @@ def _digits(value: float) -> float:
 def _build(code: tuple, limits: Limits) -> tuple:
     """Check a program's numbers and nesting, and compile it for numpy.
 
-    Each stack entry is (register, digits, nesting): digits estimates the
-    size of the numbers sympy would compute (products add, powers multiply),
-    nesting counts powers and calls, which sympy handles recursively.
-    Constant subexpressions are folded here, under errstate(over='raise'),
-    so a constant that overflows is refused. The compiled program is a
-    register template (constants filled in), the register of each name,
-    steps (ufunc, in1, in2 or -1, out) and the result register.
+    Three parallel stacks hold, per operand, its register, the digits
+    sympy would need for its numbers (products add them, powers multiply
+    them) and its nesting of powers and calls (which sympy handles
+    recursively). Constant subexpressions are folded here, under
+    errstate(over='raise'), so a constant that overflows is refused. The
+    compiled program is a register template (constants filled in), the
+    register of each name, steps (ufunc, in1, in2 or -1, out) and the
+    result register.
 
     Returns (names, functions, op_count, program).
     """
@@ -473,7 +468,9 @@ def _build(code: tuple, limits: Limits) -> tuple:
     steps: list[tuple] = []
     functions: set[str] = set()
     op_count = 0
-    stack: list[tuple[int, float, int]] = []
+    stack: list[int] = []
+    sizes: list[float] = []
+    nests: list[int] = []
 
     def new(value: object = None) -> int:
         regs.append(value)
@@ -489,41 +486,43 @@ def _build(code: tuple, limits: Limits) -> tuple:
     try:
         with np.errstate(over="raise", divide="ignore", invalid="ignore"):
             for op, arg, col in code:
+                if op == "name":
+                    if arg not in slots:
+                        slots[arg] = new()
+                    stack.append(slots[arg])
+                    sizes.append(0.0)
+                    nests.append(0)
+                    continue
                 if op in ("num", "const"):
                     value = _CONSTANTS[arg][1] if op == "const" else arg.base
                     if op == "num" and arg.degrees:
                         value = value * math.pi / 180
-                    stack.append((new(np.float64(value)), _digits(value), 0))
-                    continue
-                if op == "name":
-                    if arg not in slots:
-                        slots[arg] = new()
-                    stack.append((slots[arg], 0.0, 0))
+                    stack.append(new(np.float64(value)))
+                    sizes.append(_digits(value))
+                    nests.append(0)
                     continue
                 count = (1 if op == "neg" else 2 if op == "pow"
                          else _FUNCTIONS[arg][0] if op == "call" else len(arg) + 1)
-                args = stack[len(stack) - count:]
-                del stack[len(stack) - count:]
+                top = len(stack) - count
+                args, digits, nesting = stack[top:], sizes[top:], max(nests[top:])
+                del stack[top:], sizes[top:], nests[top:]
                 op_count += max(count - 1, 1)
-                nesting = max(n for _, _, n in args)
-                digits = max(d for _, d, _ in args)
                 if op == "neg":
-                    reg = apply(np.negative, args[0][0])
+                    reg, digits = apply(np.negative, args[0]), digits[0]
                 elif op == "pow":
-                    (base, base_digits, _), (power, _, _) = args
-                    if regs[power] is not None:
-                        _check_exponent(float(regs[power]), limits, col)
-                        digits = max(digits, abs(float(regs[power])) * base_digits)
-                    reg, nesting = apply(np.power, base, power), nesting + 1
+                    if regs[args[1]] is not None:
+                        power = float(regs[args[1]])
+                        _check_exponent(power, limits, col)
+                        digits[0] *= abs(power)
+                    reg, digits, nesting = apply(np.power, *args), max(digits), nesting + 1
                 elif op == "call":
                     functions.add(arg)
-                    reg, nesting = apply(_FUNCTIONS[arg][2], *(r for r, _, _ in args)), nesting + 1
+                    reg, digits, nesting = apply(_FUNCTIONS[arg][2], *args), max(digits), nesting + 1
                 else:
                     plus, minus = (np.add, np.subtract) if op == "add" else (np.multiply, np.divide)
-                    if op == "mul":
-                        digits = sum(d for _, d, _ in args)
-                    reg = args[0][0]
-                    for (term, _, _), inverse in zip(args[1:], arg):
+                    digits = max(digits) if op == "add" else sum(digits)
+                    reg = args[0]
+                    for term, inverse in zip(args[1:], arg):
                         reg = apply(minus if inverse else plus, reg, term)
                 if digits > _MAX_DIGITS:
                     raise FormulaError(
@@ -535,11 +534,13 @@ def _build(code: tuple, limits: Limits) -> tuple:
                         f"powers and function calls are nested more than {limits.max_depth} deep",
                         column=col,
                     )
-                stack.append((reg, digits, nesting))
+                stack.append(reg)
+                sizes.append(digits)
+                nests.append(nesting)
     except FloatingPointError:
         raise FormulaError("a constant in this formula is too large (beyond 1.8e308)",
                            column=col) from None
-    program = (tuple(regs), tuple(slots.items()), tuple(steps), stack[0][0])
+    program = (tuple(regs), tuple(slots.items()), tuple(steps), stack[0])
     return frozenset(slots), frozenset(functions), op_count, program
 
 
