@@ -7,7 +7,9 @@ messages with exit status 2, never tracebacks.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import os
 import sys
 
 import click
@@ -15,6 +17,7 @@ import click
 from . import __version__
 from .errors import RobogradeError
 from .grade import check_file
+from .gradebook import grade_and_report, merge_outputs, totals
 from .report import result_json, result_text, solution_json, solution_latex, solution_text, solution_yaml, template_yaml
 from .solving import parse_values, solve
 from .spec import ProblemSpec
@@ -107,6 +110,105 @@ def template_command(problem, output):
             handle.write(text)
     else:
         click.echo(text, nl=False)
+
+
+def _shard(value: str | None) -> tuple[int, int] | None:
+    if value is None:
+        return None
+    k, sep, n = value.partition("/")
+    if not (sep and k.isdigit() and n.isdigit() and 1 <= int(k) <= int(n)):
+        raise click.BadParameter(f"expected K/N with 1 <= K <= N, got {value!r}", param_hint="--shard")
+    return int(k), int(n)
+
+
+def _fail_under(value: str | None):
+    """--fail-under: points (12.5) or a percentage of the maximum (80%)."""
+    if value is None:
+        return None
+    text = value.strip()
+    try:
+        return (float(text[:-1]) / 100, True) if text.endswith("%") else (float(text), False)
+    except ValueError:
+        raise click.BadParameter(f"expected points or a percentage, got {value!r}", param_hint="--fail-under") from None
+
+
+def _below(records, layout, threshold) -> list[str]:
+    if threshold is None:
+        return []
+    limit, relative = threshold
+    out = []
+    for r in records:
+        score, max_score = totals(r, layout)
+        if (score / max_score if relative and max_score else score) < limit:
+            out.append(r["student"])
+    return out
+
+
+def _quiet_progress():
+    return bool(os.environ.get("CI")) or not sys.stderr.isatty()
+
+
+@contextlib.contextmanager
+def _progress(total: int):
+    with click.progressbar(length=total, label="grading", file=sys.stderr) as bar:
+        yield bar.update
+
+
+@cli.command("grade")
+@click.argument("problems", nargs=-1, required=True, type=click.Path(exists=True))
+@click.option("--submissions", "-s", required=True, type=click.Path(exists=True, file_okay=False), help="One folder (or file) per student.")
+@click.option("--out", "-o", required=True, type=click.Path(file_okay=False), help="Output folder (re-runs resume here).")
+@click.option("--jobs", "-j", type=click.IntRange(1), default=None, help="Worker processes [default: all cores].")
+@click.option("--junit", type=click.Path(dir_okay=False), help="Also write JUnit XML here.")
+@click.option("--gradescope", type=click.Path(dir_okay=False), help="Also write Gradescope's results.json here (one student).")
+@click.option("--fail-under", "fail_under", metavar="SCORE", help="Exit 1 if a student's total is below SCORE (points, or N%).")
+@click.option("--shard", metavar="K/N", help="Grade only the K-th of N deterministic shares of the students.")
+@click.option("--fresh", is_flag=True, help="Regrade everything instead of resuming.")
+@click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None, help="Reference cache folder [default: ~/.cache/robograde].")
+@click.option("--time-limit", type=float, default=60.0, show_default=True, help="Seconds per submission.")
+@click.option("--memory-mb", type=int, default=4096, show_default=True, help="Memory limit per worker process.")
+@reports_errors
+def grade_command(problems, submissions, out, jobs, junit, gradescope, fail_under, shard, fresh, cache_dir, time_limit, memory_mb):
+    """Grade a class: every student in --submissions against every PROBLEM (files or folders).
+
+    Exit 0 when the run completed (even with wrong answers), 1 when --fail-under
+    is given and some student is below it, 2 on unusable input.
+    """
+    threshold = _fail_under(fail_under)
+    run, records, layout = grade_and_report(
+        problems, submissions, out, shard=_shard(shard), junit=junit, gradescope=gradescope,
+        progress_factory=None if _quiet_progress() else _progress,
+        jobs=jobs, fresh=fresh, cache_dir=cache_dir or _default_cache(), time_limit=time_limit, memory_mb=memory_mb,
+    )
+    unusable = sum(1 for r in records if r["errors"])
+    click.echo(
+        f"graded {run.graded} students, reused {run.reused} from the previous run, {unusable} with unusable files, "
+        f"in {run.seconds:.1f} s; wrote {os.path.join(out, 'grades.csv')}"
+    )
+    below = _below(records, layout, threshold)
+    if below:
+        click.echo(f"{len(below)} students below {fail_under}: {', '.join(below[:20])}", err=True)
+        sys.exit(1)
+
+
+@cli.command("merge")
+@click.argument("outs", nargs=-1, required=True, type=click.Path(exists=True, file_okay=False))
+@click.option("--out", "-o", "into", required=True, type=click.Path(file_okay=False), help="Folder for the combined outputs.")
+@click.option("--junit", type=click.Path(dir_okay=False), help="Also write JUnit XML here.")
+@click.option("--fail-under", "fail_under", metavar="SCORE", help="Exit 1 if a student's total is below SCORE.")
+@reports_errors
+def merge_command(outs, into, junit, fail_under):
+    """Combine the output folders of sharded `grade` runs (OUTS) into one."""
+    threshold = _fail_under(fail_under)
+    records, layout = merge_outputs(outs, into, junit=junit)
+    click.echo(f"merged {len(records)} students from {len(outs)} folders into {into}")
+    if _below(records, layout, threshold):
+        sys.exit(1)
+
+
+def _default_cache() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "robograde")
 
 
 def main(argv=None):

@@ -120,8 +120,9 @@ class Verdict:
 class ProblemReference:
     """Everything about a problem the comparison needs, computed once and reused for every submission."""
 
-    def __init__(self, problem: ProblemSpec, samples: int = SAMPLES):
+    def __init__(self, problem: ProblemSpec, samples: int = SAMPLES, exact: dict | None = None):
         self.problem = problem
+        self.exact = dict(exact or {})  # precomputed reference matrices by question id (e.g. from a cache)
         self.robot = problem.robot
         self.samples = samples
         self.symbols = self.robot.symbols()
@@ -175,7 +176,8 @@ class QuestionReference:
         self.question = question
         robot = problem_ref.robot
         self.shape = expected_shape(robot, question)
-        self.exact = reference(robot, question)
+        cached = problem_ref.exact.get(question.id)
+        self.exact = cached if cached is not None else reference(robot, question)
         self._evaluate = _lambdify(problem_ref.symbols, problem_ref.order, self.exact)
 
     def evaluate(self, values: dict) -> np.ndarray:

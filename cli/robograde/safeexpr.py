@@ -50,24 +50,16 @@ class Limits:
 
 #: Function name -> (arity, sympy function, numpy function).
 _FUNCTIONS: dict[str, tuple[int, Callable, Callable]] = {
-    "sin": (1, sympy.sin, np.sin),
-    "cos": (1, sympy.cos, np.cos),
-    "tan": (1, sympy.tan, np.tan),
+    "sin": (1, sympy.sin, np.sin), "cos": (1, sympy.cos, np.cos), "tan": (1, sympy.tan, np.tan),
     "sec": (1, sympy.sec, lambda x: 1.0 / np.cos(x)),
     "csc": (1, sympy.csc, lambda x: 1.0 / np.sin(x)),
     "cot": (1, sympy.cot, lambda x: 1.0 / np.tan(x)),
-    "asin": (1, sympy.asin, np.arcsin),
-    "acos": (1, sympy.acos, np.arccos),
-    "atan": (1, sympy.atan, np.arctan),
-    "sinh": (1, sympy.sinh, np.sinh),
-    "cosh": (1, sympy.cosh, np.cosh),
-    "tanh": (1, sympy.tanh, np.tanh),
-    "exp": (1, sympy.exp, np.exp),
-    "log": (1, sympy.log, np.log),
-    "sqrt": (1, sympy.sqrt, np.sqrt),
-    "Abs": (1, sympy.Abs, np.abs),
-    "sign": (1, sympy.sign, np.sign),
-    "atan2": (2, sympy.atan2, np.arctan2),
+    "asin": (1, sympy.asin, np.arcsin), "acos": (1, sympy.acos, np.arccos),
+    "atan": (1, sympy.atan, np.arctan), "sinh": (1, sympy.sinh, np.sinh),
+    "cosh": (1, sympy.cosh, np.cosh), "tanh": (1, sympy.tanh, np.tanh),
+    "exp": (1, sympy.exp, np.exp), "log": (1, sympy.log, np.log),
+    "sqrt": (1, sympy.sqrt, np.sqrt), "Abs": (1, sympy.Abs, np.abs),
+    "sign": (1, sympy.sign, np.sign), "atan2": (2, sympy.atan2, np.arctan2),
 }
 _CONSTANTS = {"pi": (sympy.pi, math.pi), "E": (sympy.E, math.e)}
 
@@ -78,31 +70,31 @@ _MAX_DIGITS = 10_000
 _BUILTIN_NAMES = {name for name in dir(builtins) if not name.startswith("_")} | {
     "exit", "quit", "help", "copyright", "credits", "license"}
 _KEYWORD_HINTS = dict.fromkeys(keyword.kwlist, "it is a Python keyword") | {
-    "lambda": "lambdas are not allowed",
-    "for": "comprehensions and loops are not allowed",
-    "in": "comprehensions and loops are not allowed",
-    "if": "conditional expressions are not allowed",
-    "else": "conditional expressions are not allowed",
-    "import": "imports are not allowed",
-} | dict.fromkeys(("and", "or", "not", "is"), "logical operators and comparisons are not allowed")
-_CHAR_HINTS = {
-    ".": "attribute access with '.' is not allowed",
-    ";": "write a single expression, without ';'",
-    "=": "write only the expression, without '=' or an assignment",
-    "%": "'%' (remainder) is not allowed",
-    "//": "'//' (floor division) is not allowed; use '/'",
-    "@": "'@' is not allowed; use '*'",
-    "!": "'!' is not allowed",
-    ":": "':' is not allowed (no lambdas, slices or dictionaries)",
-    "\u2212": "use the ASCII minus sign '-'",
-    "\u00f7": "use '/' to divide",
-    "\u00b2": "write **2 for a square",
-    "\u00b3": "write **3 for a cube",
-} | dict.fromkeys("'\"", "strings are not allowed") | dict.fromkeys(
-    ("==", "!=", "<", ">", "<=", ">="), "comparisons are not allowed") | dict.fromkeys(
-    "&|~", "bitwise operators are not allowed") | dict.fromkeys(
-    "{}", "braces are not allowed; use '(' and ')'") | dict.fromkeys(
-    "\u00d7\u00b7\u22c5", "use '*' to multiply")
+    word: hint for words, hint in (
+        (["lambda"], "lambdas are not allowed"),
+        (["for", "in"], "comprehensions and loops are not allowed"),
+        (["if", "else"], "conditional expressions are not allowed"),
+        (["and", "or", "not", "is"], "logical operators and comparisons are not allowed"),
+        (["import", "from"], "imports are not allowed"),
+    ) for word in words}
+_CHAR_HINTS = {char: hint for chars, hint in (  # a string stands for its characters
+    (".", "attribute access with '.' is not allowed"),
+    (";", "write a single expression, without ';'"),
+    ("=", "write only the expression, without '=' or an assignment"),
+    ("%", "'%' (remainder) is not allowed"),
+    (["//"], "'//' (floor division) is not allowed; use '/'"),
+    ("@", "'@' is not allowed; use '*'"),
+    ("!", "'!' is not allowed"),
+    (":", "':' is not allowed (no lambdas, slices or dictionaries)"),
+    ("'\"", "strings are not allowed"),
+    (["==", "!=", "<", ">", "<=", ">="], "comparisons are not allowed"),
+    ("&|~", "bitwise operators are not allowed"),
+    ("{}", "braces are not allowed; use '(' and ')'"),
+    ("\u2212", "use the ASCII minus sign '-'"),
+    ("\u00d7\u00b7\u22c5", "use '*' to multiply"),
+    ("\u00f7", "use '/' to divide"),
+    ("\u00b2\u00b3", "write powers with '**', like x**2"),
+) for char in chars}
 _SUBSCRIPTS = {0x2080 + i: str(i) for i in range(10)}
 
 # A name is a run of characters that are not ASCII punctuation, controls or
@@ -120,14 +112,8 @@ _TOKEN_RE = re.compile(
 _OPERAND = "expected a number, a name or '('"
 #: Operator symbol -> (instruction, inverse flag, precedence). Unary minus
 #: has precedence 3: tighter than '*', looser than '**'.
-_BINARY = {
-    "+": ("add", False, 1),
-    "-": ("add", True, 1),
-    "*": ("mul", False, 2),
-    "/": ("mul", True, 2),
-    "**": ("pow", False, 4),
-    "^": ("pow", False, 4),
-}
+_BINARY = {"+": ("add", False, 1), "-": ("add", True, 1), "*": ("mul", False, 2),
+           "/": ("mul", True, 2), "**": ("pow", False, 4), "^": ("pow", False, 4)}
 _NEG_PREC = 3
 # Printing precedences.
 _ADD, _MUL, _NEG, _POW, _ATOM = 1, 2, 3, 4, 5
@@ -144,6 +130,8 @@ class _Number(NamedTuple):
 
 
 class _Token(NamedTuple):
+    """One token with its 1-based column."""
+
     kind: str  # "num", "name", "op" or "end"
     text: str
     col: int
@@ -163,9 +151,8 @@ def _tokenize(text: str, limits: Limits, degrees: bool) -> list[_Token]:
         raise TypeError(f"a formula must be a str, not {type(text).__name__}")
     for normalised in (False, True):
         if len(text) > limits.max_chars:
-            raise FormulaError(
-                f"the formula is {len(text)} characters long; at most {limits.max_chars} are allowed"
-            )
+            raise FormulaError(f"the formula is {len(text)} characters long; "
+                               f"at most {limits.max_chars} are allowed")
         if not normalised:
             text = unicodedata.normalize("NFC", text)
     tokens: list[_Token] = []
@@ -174,18 +161,15 @@ def _tokenize(text: str, limits: Limits, degrees: bool) -> list[_Token]:
         kind = match.lastgroup
         word, col, pos = match.group(kind), match.start(kind) + 1, match.end()
         if len(tokens) >= max_tokens:
-            raise FormulaError(
-                f"the formula has more than {limits.max_tokens} tokens; simplify it", column=col
-            )
+            raise FormulaError(f"the formula has more than {max_tokens} tokens; simplify it",
+                               column=col)
         if kind == "num":
             suffix = _NAME_RE.match(text, pos)
             is_deg = suffix is not None and suffix.group() == "deg"
             if is_deg:
                 if not degrees:
-                    raise FormulaError(
-                        f"degrees are not allowed here: found '{word}deg'; write the angle in radians",
-                        column=col,
-                    )
+                    raise FormulaError(f"degrees are not allowed here: found '{word}deg'; "
+                                       "write the angle in radians", column=col)
                 pos = suffix.end()
             value = _number(word, is_deg, col, limits)
             tokens.append(_Token("num", word + "deg" * is_deg, col, value))
@@ -202,7 +186,8 @@ def _tokenize(text: str, limits: Limits, degrees: bool) -> list[_Token]:
 def _bad_char(word: str, col: int, tokens: list[_Token]) -> FormulaError:
     """Make the error for a character or operator that is not allowed."""
     hint = _CHAR_HINTS.get(word, "this character is not allowed in a formula")
-    if word == "=" and len(tokens) >= 2 and tokens[-1].kind == "name" and tokens[-2].text in ("(", ","):
+    after_name = len(tokens) > 1 and tokens[-1].kind == "name"
+    if word == "=" and after_name and tokens[-2].text in ("(", ","):
         hint = "keyword arguments like f(x=1) are not allowed; pass only the value"
     shown = repr(word) if word.isascii() else f"{word!r} (U+{ord(word[0]):04X})"
     return FormulaError(f"unexpected {shown}: {hint}", column=col)
@@ -217,17 +202,13 @@ def _number(word: str, degrees: bool, col: int, limits: Limits) -> _Number:
     whole, frac = whole.lstrip("0"), frac.rstrip("0")
     for part, where in ((whole, "before"), (frac, "after")):
         if len(part) > limits.max_int_digits:
-            raise FormulaError(
-                f"number {word} has {len(part)} digits {where} the decimal point; "
-                f"at most {limits.max_int_digits} are allowed",
-                column=col,
-            )
+            raise FormulaError(f"number {word} has {len(part)} digits {where} the decimal point; "
+                               f"at most {limits.max_int_digits} are allowed", column=col)
     sign, digits = ("-", exponent[1:]) if exponent.startswith("-") else ("", exponent.lstrip("+"))
     digits = digits.lstrip("0") or "0"
     if len(digits) > 3 or int(digits) > 308:
-        raise FormulaError(
-            f"number {word} has an exponent beyond the limit of e\u00b1308", column=col
-        )
+        raise FormulaError(f"number {word} has an exponent beyond the limit of e\u00b1308",
+                           column=col)
     mant = int(whole + frac or "0")
     exp = int(sign + digits) - len(frac) if mant else 0
     base = float(f"{mant}e{exp}")
@@ -241,18 +222,13 @@ def _name(word: str, col: int, tokens: list[_Token]) -> str:
     if not word.isascii():
         for offset, char in enumerate(word):
             category = unicodedata.category(char)
-            if not (
-                char.isascii()
-                or category[0] == "L"
-                or (offset and (category[0] == "M" or ord(char) in _SUBSCRIPTS))
-            ):
+            later = offset and (category[0] == "M" or ord(char) in _SUBSCRIPTS)
+            if not (char.isascii() or category[0] == "L" or later):
                 raise _bad_char(char, col + offset, tokens)
         word = word.translate(_SUBSCRIPTS)
     if word.startswith("_") or "__" in word:
-        raise FormulaError(
-            f"names starting with '_' or containing '__' are not allowed: found {word!r}",
-            column=col,
-        )
+        raise FormulaError(f"names starting with '_' or containing '__' are not allowed: "
+                           f"found {word!r}", column=col)
     if word in _KEYWORD_HINTS:
         raise FormulaError(f"unexpected {word!r}: {_KEYWORD_HINTS[word]}", column=col)
     return word
@@ -290,9 +266,10 @@ def _parse(tokens: list[_Token], start: int, stop: int,
                 depth += 1
                 k += 1
             elif tok.kind == "name":
-                if tok.value in _BUILTIN_NAMES:
-                    raise FormulaError(f"{tok.value!r} is a Python built-in name and cannot be "
-                                       "used as a symbol", column=tok.col)
+                if tok.value in _FUNCTIONS or tok.value in _BUILTIN_NAMES:
+                    what = "a function" if tok.value in _FUNCTIONS else "a Python built-in name"
+                    raise FormulaError(f"{tok.value!r} is {what} and cannot be used as a symbol; "
+                                       "expected a symbol name or a function call", column=tok.col)
                 out.extend(_resolve(tok, resolve))
                 roots.append(len(out) - 1)
                 want_operand = False
@@ -304,9 +281,8 @@ def _parse(tokens: list[_Token], start: int, stop: int,
             elif tok.text != "+":
                 raise _unexpected(tokens, k, start, ops)
             if depth > limits.max_depth:
-                raise FormulaError(
-                    f"parentheses are nested more than {limits.max_depth} deep", column=tok.col
-                )
+                raise FormulaError(f"parentheses are nested more than {limits.max_depth} deep",
+                                   column=tok.col)
         elif k == stop:
             break
         elif tok.text in _BINARY:
@@ -322,9 +298,8 @@ def _parse(tokens: list[_Token], start: int, stop: int,
             while ops and ops[-1][0] in ("bin", "neg"):
                 _reduce(ops.pop(), out, roots)
             if tok.text == "," and not (ops and ops[-1][0] == "call"):
-                raise FormulaError(
-                    "unexpected ',': commas only separate the arguments of a function", column=tok.col
-                )
+                raise FormulaError("unexpected ',': commas only separate the arguments of a "
+                                   "function", column=tok.col)
             if not ops:
                 raise FormulaError("unexpected ')': it has no matching '('", column=tok.col)
             if tok.text == ",":
@@ -341,27 +316,21 @@ def _parse(tokens: list[_Token], start: int, stop: int,
                     roots.append(len(out) - 1)
         elif tok.kind in ("num", "name") or tok.text == "(":
             prev = tokens[k - 1].text
-            left, right = ("(...)" if prev == ")" else prev), ("(...)" if tok.text == "(" else tok.text)
-            raise FormulaError(
-                f"missing operator between {prev!r} and {tok.text!r}; write {left}*{right}",
-                column=tok.col,
-            )
+            left = "(...)" if prev == ")" else prev
+            right = "(...)" if tok.text == "(" else tok.text
+            raise FormulaError(f"missing operator between {prev!r} and {tok.text!r}; "
+                               f"write {left}*{right}", column=tok.col)
         elif tok.text == "[":
-            raise FormulaError(
-                f"unexpected '[' after {tokens[k - 1].text!r}: subscripts like x[0] are not allowed",
-                column=tok.col,
-            )
+            raise FormulaError(f"unexpected '[' after {tokens[k - 1].text!r}: subscripts like "
+                               "x[0] are not allowed", column=tok.col)
         else:
-            raise FormulaError(
-                f"unexpected {tok.text!r} after {tokens[k - 1].text!r}; expected an operator",
-                column=tok.col,
-            )
+            raise FormulaError(f"unexpected {tok.text!r} after {tokens[k - 1].text!r}; "
+                               "expected an operator", column=tok.col)
         k += 1
     while ops:
         if ops[-1][0] in ("(", "call"):
-            raise FormulaError(
-                f"'(' at column {ops[-1][2]} is never closed; expected ')' at the end", column=tok.col
-            )
+            raise FormulaError(f"'(' at column {ops[-1][2]} is never closed; expected ')' at "
+                               "the end", column=tok.col)
         _reduce(ops.pop(), out, roots)
     return tuple((op, tuple(arg) if op in ("add", "mul") else arg, col)
                  for op, arg, col in filter(None, out))
@@ -444,6 +413,22 @@ def _resolve(tok: _Token, resolve: Callable[[str], str | Formula] | None) -> lis
 # -- checking and compiling -------------------------------------------------
 
 
+def _arity(op: str, arg: object) -> int:
+    """Return how many operands an instruction takes from the stack."""
+    if op in ("num", "const", "name"):
+        return 0
+    if op in ("neg", "pow"):
+        return 1 if op == "neg" else 2
+    return _FUNCTIONS[arg][0] if op == "call" else len(arg) + 1
+
+
+def _pop(stack: list, count: int) -> list:
+    """Remove and return the top count items of a stack."""
+    items = stack[len(stack) - count:]
+    del stack[len(stack) - count:]
+    return items
+
+
 def _digits(value: float) -> float:
     """Return roughly how many decimal digits sympy needs for a number."""
     return abs(math.log10(abs(value))) if value and math.isfinite(value) else 0.0
@@ -486,28 +471,20 @@ def _build(code: tuple, limits: Limits) -> tuple:
     try:
         with np.errstate(over="raise", divide="ignore", invalid="ignore"):
             for op, arg, col in code:
+                count = _arity(op, arg)
+                args, digits = _pop(stack, count), _pop(sizes, count)
+                nesting = max(_pop(nests, count), default=0)
+                op_count += max(count - 1, 1) if count else 0
                 if op == "name":
                     if arg not in slots:
                         slots[arg] = new()
-                    stack.append(slots[arg])
-                    sizes.append(0.0)
-                    nests.append(0)
-                    continue
-                if op in ("num", "const"):
+                    reg, digits = slots[arg], 0.0
+                elif op in ("num", "const"):
                     value = _CONSTANTS[arg][1] if op == "const" else arg.base
                     if op == "num" and arg.degrees:
                         value = value * math.pi / 180
-                    stack.append(new(np.float64(value)))
-                    sizes.append(_digits(value))
-                    nests.append(0)
-                    continue
-                count = (1 if op == "neg" else 2 if op == "pow"
-                         else _FUNCTIONS[arg][0] if op == "call" else len(arg) + 1)
-                top = len(stack) - count
-                args, digits, nesting = stack[top:], sizes[top:], max(nests[top:])
-                del stack[top:], sizes[top:], nests[top:]
-                op_count += max(count - 1, 1)
-                if op == "neg":
+                    reg, digits = new(np.float64(value)), _digits(value)
+                elif op == "neg":
                     reg, digits = apply(np.negative, args[0]), digits[0]
                 elif op == "pow":
                     if regs[args[1]] is not None:
@@ -517,7 +494,8 @@ def _build(code: tuple, limits: Limits) -> tuple:
                     reg, digits, nesting = apply(np.power, *args), max(digits), nesting + 1
                 elif op == "call":
                     functions.add(arg)
-                    reg, digits, nesting = apply(_FUNCTIONS[arg][2], *args), max(digits), nesting + 1
+                    reg = apply(_FUNCTIONS[arg][2], *args)
+                    digits, nesting = max(digits), nesting + 1
                 else:
                     plus, minus = (np.add, np.subtract) if op == "add" else (np.multiply, np.divide)
                     digits = max(digits) if op == "add" else sum(digits)
@@ -525,15 +503,11 @@ def _build(code: tuple, limits: Limits) -> tuple:
                     for term, inverse in zip(args[1:], arg):
                         reg = apply(minus if inverse else plus, reg, term)
                 if digits > _MAX_DIGITS:
-                    raise FormulaError(
-                        f"numbers in this formula would grow to more than {_MAX_DIGITS} digits",
-                        column=col,
-                    )
+                    raise FormulaError(f"numbers in this formula would grow to more than "
+                                       f"{_MAX_DIGITS} digits", column=col)
                 if nesting > limits.max_depth:
-                    raise FormulaError(
-                        f"powers and function calls are nested more than {limits.max_depth} deep",
-                        column=col,
-                    )
+                    raise FormulaError(f"powers and function calls are nested more than "
+                                       f"{limits.max_depth} deep", column=col)
                 stack.append(reg)
                 sizes.append(digits)
                 nests.append(nesting)
@@ -578,11 +552,10 @@ class Formula:
                             ("names", names), ("functions", functions), ("op_count", op_count)):
             object.__setattr__(self, slot, value)
 
-    def __setattr__(self, name: str, value: object) -> None:
+    def __setattr__(self, name: str, value: object = None) -> None:
         raise AttributeError("a Formula is immutable")
 
-    def __delattr__(self, name: str) -> None:
-        raise AttributeError("a Formula is immutable")
+    __delattr__ = __setattr__
 
     def __reduce__(self) -> tuple:
         return (Formula, (self._code, self._limits))
@@ -605,6 +578,7 @@ class Formula:
         symbols = symbols or {}
         stack: list = []
         for op, arg, _ in self._code:
+            args = _pop(stack, _arity(op, arg))
             if op == "num":
                 if arg.decimal and not exact:
                     value = sympy.Float(arg.base)
@@ -612,31 +586,24 @@ class Formula:
                     value = sympy.Integer(arg.mant * 10**arg.exp)
                 else:
                     value = sympy.Rational(arg.mant, 10**-arg.exp)
-                stack.append(value * sympy.pi / 180 if arg.degrees else value)
+                value = value * sympy.pi / 180 if arg.degrees else value
             elif op == "const":
-                stack.append(_CONSTANTS[arg][0])
+                value = _CONSTANTS[arg][0]
             elif op == "name":
                 value = symbols.get(arg)
-                stack.append(sympy.Symbol(arg) if value is None else value)
+                value = sympy.Symbol(arg) if value is None else value
             elif op == "neg":
-                stack.append(-stack.pop())
+                value = -args[0]
             elif op == "pow":
-                power = stack.pop()
-                stack.append(sympy.Pow(stack.pop(), power))
+                value = sympy.Pow(*args)
             elif op == "call":
-                arity, func, _ = _FUNCTIONS[arg]
-                args = stack[len(stack) - arity:]
-                del stack[len(stack) - arity:]
-                stack.append(func(*args))
+                value = _FUNCTIONS[arg][1](*args)
+            elif op == "add":
+                value = sympy.Add(args[0], *(-t if minus else t for t, minus in zip(args[1:], arg)))
             else:
-                items = stack[len(stack) - len(arg) - 1:]
-                del stack[len(stack) - len(arg) - 1:]
-                if op == "add":
-                    rest = (-t if minus else t for t, minus in zip(items[1:], arg))
-                    stack.append(sympy.Add(items[0], *rest))
-                else:
-                    rest = (sympy.Pow(t, -1) if inverse else t for t, inverse in zip(items[1:], arg))
-                    stack.append(sympy.Mul(items[0], *rest))
+                value = sympy.Mul(args[0], *(sympy.Pow(t, -1) if inverse else t
+                                             for t, inverse in zip(args[1:], arg)))
+            stack.append(value)
         return stack[0]
 
     def evaluate(self, values: Mapping[str, float | np.ndarray]) -> np.ndarray:
@@ -652,10 +619,7 @@ class Formula:
             if name not in values:
                 raise FormulaError(f"no value given for {name!r}; the formula uses "
                                    f"{', '.join(sorted(self.names))}")
-            try:
-                regs[reg] = np.asarray(values[name], dtype=np.float64)
-            except (TypeError, ValueError):
-                raise FormulaError(f"the value for {name!r} is not a real number or array") from None
+            regs[reg] = np.asarray(values[name], dtype=np.float64)
         with np.errstate(all="ignore"):
             for func, a, b, out in steps:
                 regs[out] = func(regs[a]) if b < 0 else func(regs[a], regs[b])
@@ -687,27 +651,24 @@ class Formula:
 
         stack: list[tuple[str, int]] = []
         for op, arg, _ in self._code:
+            args = _pop(stack, _arity(op, arg))
             if op == "num":
                 stack.append(_number_text(arg))
             elif op in ("const", "name"):
                 stack.append((arg, _ATOM))
             elif op == "neg":
-                stack.append(("-" + wrap(stack.pop(), _POW), _NEG))
+                stack.append(("-" + wrap(args[0], _POW), _NEG))
             elif op == "pow":
-                power = stack.pop()
-                stack.append((f"{wrap(stack.pop(), _ATOM)}**{wrap(power, _POW)}", _POW))
+                stack.append((f"{wrap(args[0], _ATOM)}**{wrap(args[1], _POW)}", _POW))
             elif op == "call":
-                arity = _FUNCTIONS[arg][0]
-                args = ", ".join(text for text, _ in stack[len(stack) - arity:])
-                del stack[len(stack) - arity:]
-                stack.append((f"{arg}({args})", _ATOM))
+                stack.append((f"{arg}({', '.join(text for text, _ in args)})", _ATOM))
             else:
-                items = stack[len(stack) - len(arg) - 1:]
-                del stack[len(stack) - len(arg) - 1:]
-                plus, minus, prec = (" + ", " - ", _ADD) if op == "add" else ("*", "/", _MUL)
-                parts = [wrap(items[0], prec if op == "add" else _NEG)]
-                for item, inverse in zip(items[1:], arg):
-                    parts.append((minus if inverse else plus) + wrap(item, prec + 1 if op == "add" else _POW))
+                # minimum precedences: of the first operand, of the others
+                plus, minus, prec, first, rest = ((" + ", " - ", _ADD, _ADD, _MUL) if op == "add"
+                                                  else ("*", "/", _MUL, _NEG, _POW))
+                parts = [wrap(args[0], first)]
+                parts += [(minus if inverse else plus) + wrap(item, rest)
+                          for item, inverse in zip(args[1:], arg)]
                 stack.append(("".join(parts), prec))
         return stack[0][0]
 
@@ -763,18 +724,24 @@ def parse_matrix(text: str, *, resolve: Callable[[str], str | Formula] | None = 
             j += 1
         return Formula(_parse(tokens, k, j, resolve, limits), limits), j
 
-    def entries(k: int) -> tuple[list[Formula], int]:
-        row: list[Formula] = []
+    def listing(k: int, item: Callable[[int], tuple]) -> tuple[list, int]:
+        items = []  # tokens[k] is the opening '['
         while True:
-            formula, k = entry(k)
-            row.append(formula)
+            value, k = item(k + 1)
+            items.append(value)
             if tokens[k].text != ",":
                 break
-            k += 1
         if tokens[k].text != "]":
             raise FormulaError(f"expected ',' or ']' in the matrix, found {found(k)}",
                                column=tokens[k].col)
-        return row, k + 1
+        return items, k + 1
+
+    def row(k: int) -> tuple[tuple[list[Formula], int], int]:
+        if tokens[k].text != "[":
+            raise FormulaError(f"expected '[' to start a row, found {found(k)}",
+                               column=tokens[k].col)
+        cells, end = listing(k, entry)
+        return (cells, tokens[k].col), end
 
     k = 0
     if tokens[0].text == "Matrix" and tokens[1].text == "(":
@@ -786,28 +753,14 @@ def parse_matrix(text: str, *, resolve: Callable[[str], str | Formula] | None = 
         formula, k = entry(k)
         rows = [[formula]]
     elif tokens[k + 1].text != "[":
-        column, k = entries(k + 1)
+        column, k = listing(k, entry)
         rows = [[formula] for formula in column]
     else:
-        rows, starts = [], []
-        k += 1
-        while True:
-            if tokens[k].text != "[":
-                raise FormulaError(f"expected '[' to start row {len(rows) + 1}, found {found(k)}",
-                                   column=tokens[k].col)
-            starts.append(tokens[k].col)
-            row, k = entries(k + 1)
-            rows.append(row)
-            if tokens[k].text != ",":
-                break
-            k += 1
-        if tokens[k].text != "]":
-            raise FormulaError(f"expected ',' or ']' after row {len(rows)}, found {found(k)}",
-                               column=tokens[k].col)
-        k += 1
-        for number, (row, col) in enumerate(zip(rows, starts), 1):
-            if len(row) != len(rows[0]):
-                raise FormulaError(f"row {number} has {len(row)} entries but row 1 has "
+        parsed, k = listing(k, row)
+        rows = [cells for cells, _ in parsed]
+        for number, (cells, col) in enumerate(parsed, 1):
+            if len(cells) != len(rows[0]):
+                raise FormulaError(f"row {number} has {len(cells)} entries but row 1 has "
                                    f"{len(rows[0])}; all rows must be equally long", column=col)
     if k != stop:
         raise FormulaError(f"unexpected {found(k)} after the matrix; expected the end",

@@ -24,14 +24,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Sequence
+from typing import Callable, Sequence
 
 import sympy as sp
 
 from ..spec import Robot
 from .chain import ZERO, ZERO3, Vec, add, chain, cross, matvec, scale, tmatvec
 
-__all__ = ["LinkMotion", "link_motion", "newton_euler", "newton_euler_tau", "mass_matrix_ne", "dynamics_ne"]
+__all__ = ["Program", "dynamics_program", "LinkMotion", "link_motion", "newton_euler", "newton_euler_tau", "mass_matrix_ne", "dynamics_ne"]
 
 _Z = (ZERO, ZERO, sp.Integer(1))
 
@@ -48,7 +48,13 @@ class LinkMotion:
     vdc: Vec
 
 
-def _outward(robot: Robot, qd: Sequence, qdd: Sequence, base_vd: Vec, with_velocity: bool) -> list[LinkMotion]:
+def _same(v: Vec) -> Vec:
+    return v
+
+
+def _outward(
+    robot: Robot, qd: Sequence, qdd: Sequence, base_vd: Vec, with_velocity: bool, intern: Callable[[Vec], Vec] = _same
+) -> list[LinkMotion]:
     ch = chain(robot)
     w, wd, v, vd = ZERO3, ZERO3, ZERO3, base_vd
     out: list[LinkMotion] = []
@@ -66,8 +72,9 @@ def _outward(robot: Robot, qd: Sequence, qdd: Sequence, base_vd: Vec, with_veloc
             vd_new = add(vd_new, scale(2, cross(w_new, scale(rate, _Z))), scale(accel, _Z))
             if with_velocity:
                 v_new = add(v_new, scale(rate, _Z))
+        w_new, wd_new, vd_new = intern(w_new), intern(wd_new), intern(vd_new)
         pc = body.com
-        vdc = add(cross(wd_new, pc), cross(w_new, cross(w_new, pc)), vd_new)
+        vdc = intern(add(cross(wd_new, pc), cross(w_new, cross(w_new, pc)), vd_new))
         vc = add(v_new, cross(w_new, pc)) if with_velocity else ZERO3
         out.append(LinkMotion(w_new, wd_new, v_new, vd_new, vc, vdc))
         w, wd, v, vd = w_new, wd_new, v_new, vd_new
@@ -80,7 +87,9 @@ def link_motion(robot: Robot) -> tuple[LinkMotion, ...]:
     return tuple(_outward(robot, robot.qd, robot.qdd, ZERO3, with_velocity=True))
 
 
-def newton_euler_tau(robot: Robot, qd: Sequence, qdd: Sequence, gravity: bool = True) -> tuple:
+def newton_euler_tau(
+    robot: Robot, qd: Sequence, qdd: Sequence, gravity: bool = True, intern: Callable[[Vec], Vec] = _same
+) -> tuple:
     """Joint torques (forces for prismatic joints) by Newton-Euler, for the given rates.
 
     ``qd`` and ``qdd`` may be symbols or numbers (zeros to isolate terms of
@@ -88,14 +97,14 @@ def newton_euler_tau(robot: Robot, qd: Sequence, qdd: Sequence, gravity: bool = 
     """
     ch = chain(robot)
     base_vd = scale(-1, ch.gravity) if gravity else ZERO3
-    motion = _outward(robot, qd, qdd, base_vd, with_velocity=False)
+    motion = _outward(robot, qd, qdd, base_vd, with_velocity=False, intern=intern)
     f_next, n_next = ZERO3, ZERO3
     tau = [ZERO] * ch.n
     for i in range(ch.n - 1, -1, -1):
         body, m = ch.bodies[i], motion[i]
-        F = scale(body.mass, m.vdc)
+        F = intern(scale(body.mass, m.vdc))
         Iw = matvec(body.inertia, m.w)
-        N = add(matvec(body.inertia, m.wd), cross(m.w, Iw))
+        N = intern(add(matvec(body.inertia, m.wd), cross(m.w, Iw)))
         if i + 1 < ch.n:
             nxt = ch.bodies[i + 1].step  # ^iT_{i+1}
             Rf = matvec(nxt.R, f_next)
@@ -104,6 +113,7 @@ def newton_euler_tau(robot: Robot, qd: Sequence, qdd: Sequence, gravity: bool = 
         else:
             f = F
             n = add(N, cross(body.com, F))
+        f, n = intern(f), intern(n)
         tau[i] = n[2] if body.revolute else f[2]
         f_next, n_next = f, n
     return tuple(tau)
@@ -135,3 +145,67 @@ def dynamics_ne(robot: Robot) -> tuple[sp.ImmutableMatrix, sp.ImmutableMatrix, s
     V = sp.ImmutableMatrix(newton_euler_tau(robot, robot.qd, zeros, gravity=False))
     G = sp.ImmutableMatrix(newton_euler_tau(robot, zeros, zeros, gravity=True))
     return M, V, G
+
+
+@dataclass(frozen=True)
+class Program:
+    """A compact exact form: assignments x_k = e_k (in order), then outputs written over the x_k.
+
+    Common subexpressions of the recursion are shared instead of repeated, so
+    the operation count stays small where the fully substituted expressions
+    would be enormous.
+    """
+
+    assignments: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    outputs: tuple[sp.Expr, ...]
+
+    def op_count(self) -> int:
+        """Operations in the assignments and outputs together."""
+        return sum(sp.count_ops(e) for _, e in self.assignments) + sum(sp.count_ops(e) for e in self.outputs)
+
+    def expanded(self) -> tuple[sp.Expr, ...]:
+        """The outputs with every x_k substituted back (can be very large)."""
+        values: dict[sp.Symbol, sp.Expr] = {}
+        for symbol, expr in self.assignments:
+            values[symbol] = expr.xreplace(values)
+        return tuple(e.xreplace(values) for e in self.outputs)
+
+
+class _Interner:
+    """Names every non-trivial vector component once (x0, x1, ...), reusing names for repeats."""
+
+    def __init__(self):
+        self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
+        self.names: dict[sp.Expr, sp.Symbol] = {}
+
+    def one(self, e: sp.Expr) -> sp.Expr:
+        if e.is_Atom or (e.is_Mul and len(e.args) == 2 and e.args[0].is_Number and e.args[1].is_Atom):
+            return e
+        name = self.names.get(e)
+        if name is None:
+            name = sp.Symbol(f"x{len(self.assignments)}", real=True)
+            self.assignments.append((name, e))
+            self.names[e] = name
+        return name
+
+    def __call__(self, v: Vec) -> Vec:
+        return tuple(self.one(e) for e in v)
+
+
+def dynamics_program(robot: Robot) -> tuple[Program, int]:
+    """M (row-major), V and G of ``robot`` as one compact Program; also returns N.
+
+    The outputs are the N*N entries of M, then the N of V, then the N of G.
+    """
+    n = robot.dof
+    zeros = [ZERO] * n
+    interner = _Interner()
+    columns = []
+    for j in range(n):
+        unit = [ZERO] * n
+        unit[j] = sp.Integer(1)
+        columns.append(newton_euler_tau(robot, zeros, unit, gravity=False, intern=interner))
+    V = newton_euler_tau(robot, robot.qd, zeros, gravity=False, intern=interner)
+    G = newton_euler_tau(robot, zeros, zeros, gravity=True, intern=interner)
+    M = [columns[c][r] for r in range(n) for c in range(n)]
+    return Program(tuple(interner.assignments), tuple(M) + tuple(V) + tuple(G)), n

@@ -15,6 +15,7 @@ N unit accelerations at once, stacked into the batch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Mapping
 
 import numpy as np
@@ -60,19 +61,18 @@ class NumericRobot:
     def n(self) -> int:
         return len(self.revolute)
 
-    def _steps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """^{i-1}R_i (B, N, 3, 3) and ^{i-1}P_i (B, N, 3) at joint positions q (B, N)."""
-        theta = np.where(self.revolute, self.theta0 + q, self.theta0)
-        d = np.where(self.revolute, self.d0, self.d0 + q)
-        ct, st = np.cos(theta), np.sin(theta)
-        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
-        R = np.empty(q.shape + (3, 3))
-        R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = ct, -st, 0.0
-        R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = st * ca, ct * ca, -sa
-        R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = st * sa, ct * sa, ca
-        P = np.empty(q.shape + (3,))
-        P[..., 0], P[..., 1], P[..., 2] = self.a, -sa * d, ca * d
-        return R, P
+    @cached_property
+    def _constants(self) -> list[dict]:
+        """Per link: Rx(alpha) and its transpose, and the skew matrices of the constant vectors.
+
+        With row vectors, v x c = v @ [c]x and Rx(alpha)^T v = v @ Rx(alpha).
+        """
+        out = []
+        for i in range(self.n):
+            ca, sa = np.cos(self.alpha[i]), np.sin(self.alpha[i])
+            Rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
+            out.append({"Rx": Rx, "RxT": Rx.T.copy(), "com_x": _skew(self.com[i]), "I": self.inertia[i], "IT": self.inertia[i].T.copy()})
+        return out
 
     def tau(self, q, qd, qdd, gravity: bool = True) -> np.ndarray:
         """Joint torques/forces, shape (B, N), for q, qd, qdd of shape (B, N) or (N,)."""
@@ -82,45 +82,54 @@ class NumericRobot:
 
     def _rnea(self, q, qd, qdd, g) -> np.ndarray:
         B, n = q.shape
-        R, P = self._steps(q)
-        Rt = np.swapaxes(R, -1, -2)
+        consts = self._constants
+        theta = np.where(self.revolute, self.theta0 + q, self.theta0)
+        d = np.where(self.revolute, self.d0, self.d0 + q)
+        ct, st = np.cos(theta), np.sin(theta)
+        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
+        # ^{i-1}P_i = [a, -sa d, ca d], (B, N, 3)
+        P = np.stack([np.broadcast_to(self.a, d.shape), -sa * d, ca * d], axis=-1)
         w = np.zeros((B, 3))
         wd = np.zeros((B, 3))
-        vd = np.broadcast_to(-g, (B, 3)).astype(float)
+        vd = np.tile(-np.asarray(g, dtype=float), (B, 1))
         forces, torques = [], []
         for i in range(n):
-            Rti, Pi = Rt[:, i], P[:, i]
-            vd = _mv(Rti, _cross(wd, Pi) + _cross(w, _cross(w, Pi)) + vd)
-            w_in, wd_in = _mv(Rti, w), _mv(Rti, wd)
+            k = consts[i]
+            c, s, Pi = ct[:, i], st[:, i], P[:, i]
+            # R^T x = Rz(theta)^T Rx(alpha)^T x
+            vd = _rz_t(_cross(wd, Pi) + _cross(w, _cross(w, Pi)) + vd, c, s, k["Rx"])
+            w_in, wd_in = _rz_t(w, c, s, k["Rx"]), _rz_t(wd, c, s, k["Rx"])
             if self.revolute[i]:
-                w = w_in.copy()
+                w, wd = w_in, wd_in
                 w[:, 2] += qd[:, i]
-                wd = wd_in.copy()
                 wd[:, 0] += w_in[:, 1] * qd[:, i]
                 wd[:, 1] -= w_in[:, 0] * qd[:, i]
                 wd[:, 2] += qdd[:, i]
             else:
                 w, wd = w_in, wd_in
-                vd = vd.copy()
                 vd[:, 0] += 2 * w[:, 1] * qd[:, i]
                 vd[:, 1] -= 2 * w[:, 0] * qd[:, i]
                 vd[:, 2] += qdd[:, i]
+            # vd_C = wd x p + w x (w x p) + vd, with w x (w x p) = w (w.p) - p (w.w)
             pc = self.com[i]
-            vdc = _cross(wd, pc) + _cross(w, _cross(w, pc)) + vd
-            I = self.inertia[i]
+            wp = w @ pc
+            ww = np.einsum("bi,bi->b", w, w)
+            vdc = wd @ k["com_x"] + w * wp[:, None] - pc * ww[:, None] + vd
             forces.append(self.mass[i] * vdc)
-            torques.append(wd @ I.T + _cross(w, w @ I.T))
+            torques.append(wd @ k["IT"] + _cross(w, w @ k["IT"]))
         tau = np.empty((B, n))
         f = np.zeros((B, 3))
         nt = np.zeros((B, 3))
         for i in range(n - 1, -1, -1):
+            k = consts[i]
             if i + 1 < n:
-                Rf = _mv(R[:, i + 1], f)
-                nt = torques[i] + _mv(R[:, i + 1], nt) + _cross(self.com[i], forces[i]) + _cross(P[:, i + 1], Rf)
+                c, s, Rx = ct[:, i + 1], st[:, i + 1], consts[i + 1]["RxT"]
+                Rf = _rz(f, c, s, Rx)  # ^iR_{i+1} f_{i+1}
+                nt = torques[i] + _rz(nt, c, s, Rx) - forces[i] @ k["com_x"] + _cross(P[:, i + 1], Rf)
                 f = Rf + forces[i]
             else:
                 f = forces[i]
-                nt = torques[i] + _cross(self.com[i], forces[i])
+                nt = torques[i] - forces[i] @ k["com_x"]
             tau[:, i] = nt[:, 2] if self.revolute[i] else f[:, 2]
         return tau
 
@@ -140,16 +149,37 @@ class NumericRobot:
         return M, V, G
 
 
-def _mv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Batched R v for R (B, 3, 3), v (B, 3)."""
-    return np.einsum("bij,bj->bi", R, v)
+def _skew(c: np.ndarray) -> np.ndarray:
+    """[c]x with v @ [c]x = v x c for row vectors v."""
+    return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+
+
+def _rz_t(v: np.ndarray, c: np.ndarray, s: np.ndarray, Rx: np.ndarray) -> np.ndarray:
+    """Rz(theta)^T Rx(alpha)^T v for row vectors v (B, 3); c, s = cos, sin theta (B,)."""
+    u = v @ Rx
+    out = np.empty_like(u)
+    out[:, 0] = c * u[:, 0] + s * u[:, 1]
+    out[:, 1] = c * u[:, 1] - s * u[:, 0]
+    out[:, 2] = u[:, 2]
+    return out
+
+
+def _rz(v: np.ndarray, c: np.ndarray, s: np.ndarray, RxT: np.ndarray) -> np.ndarray:
+    """Rx(alpha) Rz(theta) v for row vectors v (B, 3)."""
+    u = np.empty_like(v)
+    u[:, 0] = c * v[:, 0] - s * v[:, 1]
+    u[:, 1] = s * v[:, 0] + c * v[:, 1]
+    u[:, 2] = v[:, 2]
+    return u @ RxT
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Batched a x b for arrays (B, 3) or (3,)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    """Batched a x b for arrays (B, 3)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def compile_robot(robot: Robot, values: Mapping[str, float] | None = None) -> NumericRobot:
