@@ -334,6 +334,7 @@ class _Pool:
                         except (EOFError, OSError):
                             record = None
                     if record is None and (w["proc"].sentinel in ready or not w["proc"].is_alive()):
+                        w["proc"].join(5)
                         code = w["proc"].exitcode
                         record = _failed_record(student, files, problems, "invalid", f"the grading worker crashed (exit status {code})")
                         self.workers[i] = w = self._replace(w)

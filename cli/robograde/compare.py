@@ -26,7 +26,7 @@ import sympy as sp
 
 from .engine import expected_shape, reference
 from .engine.chain import frame_pose, tmatvec
-from .engine.simplify import is_zero, trig_normal_form
+from .engine.simplify import equal_parts, normal_parts, trig_normal_form
 from .errors import FormulaError, ResourceLimitError
 from .limits import time_budget
 from .parse import Answer
@@ -179,9 +179,18 @@ class QuestionReference:
         cached = problem_ref.exact.get(question.id)
         self.exact = cached if cached is not None else reference(robot, question)
         self._evaluate = _lambdify(problem_ref.symbols, problem_ref.order, self.exact)
+        self._normal: dict[tuple[int, int], tuple] = {}
+        self.proofs: dict[tuple[int, int, str], bool] = {}  # (r, c, answer text) -> proven equal
 
     def evaluate(self, values: dict) -> np.ndarray:
         return self._evaluate(values)
+
+    def normal(self, r: int, c: int) -> tuple:
+        """The reference entry's normal form (see engine.simplify.normal_parts), computed once."""
+        key = (r, c)
+        if key not in self._normal:
+            self._normal[key] = normal_parts(self.exact[r, c])
+        return self._normal[key]
 
     @cached_property
     def terms(self) -> list[list[Callable[[dict], np.ndarray] | None]]:
@@ -457,15 +466,23 @@ def _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values
 
 
 def _confirm(rows, qref: QuestionReference, pr: ProblemReference, budget: float) -> str:
-    """Symbolic confirmation of a numerically correct answer: 'symbolic' if proven within budget."""
+    """Symbolic confirmation of a numerically correct answer: 'symbolic' if proven within budget.
+
+    Proofs are remembered per entry and answer text, so a class writing the
+    same answer pays for one proof.
+    """
     try:
         with time_budget(budget, "symbolic confirmation"):
             for r, row in enumerate(rows):
                 for c, formula in enumerate(row):
-                    diff = formula.to_sympy(pr.symbols) - qref.exact[r, c]
-                    if is_zero(diff, budget=None) is not True:
+                    key = (r, c, str(formula))
+                    proven = qref.proofs.get(key)
+                    if proven is None:
+                        proven = equal_parts(normal_parts(formula.to_sympy(pr.symbols)), qref.normal(r, c))
+                        qref.proofs[key] = proven
+                    if not proven:
                         return "numeric"
-    except ResourceLimitError:
+    except (ResourceLimitError, sp.PolynomialError, TypeError, ValueError, ZeroDivisionError):
         return "numeric"
     return "symbolic"
 

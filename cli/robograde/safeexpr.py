@@ -472,18 +472,19 @@ def _build(code: tuple, limits: Limits) -> tuple:
         with np.errstate(over="raise", divide="ignore", invalid="ignore"):
             for op, arg, col in code:
                 count = _arity(op, arg)
-                args, digits = _pop(stack, count), _pop(sizes, count)
-                nesting = max(_pop(nests, count), default=0)
-                op_count += max(count - 1, 1) if count else 0
+                if count:
+                    args, digits = _pop(stack, count), _pop(sizes, count)
+                    nesting = max(_pop(nests, count))
+                    op_count += max(count - 1, 1)
                 if op == "name":
                     if arg not in slots:
                         slots[arg] = new()
-                    reg, digits = slots[arg], 0.0
+                    reg, digits, nesting = slots[arg], 0.0, 0
                 elif op in ("num", "const"):
                     value = _CONSTANTS[arg][1] if op == "const" else arg.base
                     if op == "num" and arg.degrees:
                         value = value * math.pi / 180
-                    reg, digits = new(np.float64(value)), _digits(value)
+                    reg, digits, nesting = new(np.float64(value)), _digits(value), 0
                 elif op == "neg":
                     reg, digits = apply(np.negative, args[0]), digits[0]
                 elif op == "pow":

@@ -24,9 +24,22 @@ from sympy.simplify.fu import TR10i
 from ..errors import ResourceLimitError
 from ..limits import time_budget
 
-__all__ = ["trig_normal_form", "is_zero", "tidy", "tidy_matrix"]
+__all__ = ["equal_parts", "is_zero", "normal_parts", "tidy", "tidy_matrix", "trig_normal_form"]
 
 _TRIG_REWRITES = (sp.tan, sp.cot, sp.sec, sp.csc)
+
+
+_PLACEHOLDERS: dict[sp.Expr, tuple[sp.Dummy, sp.Dummy]] = {}
+
+
+def _pair(arg: sp.Expr) -> tuple[sp.Dummy, sp.Dummy]:
+    """The placeholders (S, C) for sin(arg), cos(arg): the same ones every time, so normal forms compare."""
+    pair = _PLACEHOLDERS.get(arg)
+    if pair is None:
+        if len(_PLACEHOLDERS) > 10_000:
+            _PLACEHOLDERS.clear()
+        pair = _PLACEHOLDERS[arg] = (sp.Dummy("S"), sp.Dummy("C"))
+    return pair
 
 
 def _placeholders(expr: sp.Expr) -> tuple[sp.Expr, dict, list]:
@@ -34,10 +47,9 @@ def _placeholders(expr: sp.Expr) -> tuple[sp.Expr, dict, list]:
     if expr.has(*_TRIG_REWRITES):
         expr = expr.rewrite(sp.cos)
     expr = sp.expand_trig(expr)
-    args = sorted({f.args[0] for f in expr.atoms(sp.sin, sp.cos)}, key=sp.default_sort_key)
     forward, back, pairs = {}, {}, []
-    for k, arg in enumerate(args):
-        s, c = sp.Dummy(f"S{k}"), sp.Dummy(f"C{k}")
+    for arg in {f.args[0] for f in expr.atoms(sp.sin, sp.cos)}:
+        s, c = _pair(arg)
         forward[sp.sin(arg)], forward[sp.cos(arg)] = s, c
         back[s], back[c] = sp.sin(arg), sp.cos(arg)
         pairs.append((s, c))
@@ -45,12 +57,25 @@ def _placeholders(expr: sp.Expr) -> tuple[sp.Expr, dict, list]:
 
 
 def _reduce(poly_expr: sp.Expr, pairs: Iterable[tuple[sp.Symbol, sp.Symbol]]) -> sp.Expr:
-    """Reduce a polynomial in the placeholders modulo S**2 + C**2 - 1 (S-degree <= 1)."""
+    """Reduce a polynomial in the placeholders modulo S**2 + C**2 - 1: S**n -> S**(n % 2) (1 - C**2)**(n // 2)."""
     out = sp.expand(poly_expr)
-    for s, c in pairs:
-        if out.has(s):
-            out = sp.expand(sp.rem(out, s**2 + c**2 - 1, s))
-    return out
+    cosine = dict(pairs)
+    powers = {}
+    for p in out.atoms(sp.Pow):
+        if p.base in cosine and p.exp.is_Integer and p.exp >= 2:
+            n = int(p.exp)
+            powers[p] = p.base ** (n % 2) * (1 - cosine[p.base] ** 2) ** (n // 2)
+    return sp.expand(out.xreplace(powers)) if powers else out
+
+
+def normal_parts(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr, list]:
+    """(numerator, denominator, placeholder pairs) of the normal form, still in placeholders."""
+    placed, _, pairs = _placeholders(sp.sympify(expr))
+    if any(p.exp.is_negative for p in placed.atoms(sp.Pow)):
+        num, den = sp.fraction(sp.together(placed))
+    else:
+        num, den = placed, sp.Integer(1)
+    return _reduce(num, pairs), _reduce(den, pairs), pairs
 
 
 def trig_normal_form(expr: sp.Expr) -> sp.Expr:
@@ -67,13 +92,19 @@ def trig_normal_form(expr: sp.Expr) -> sp.Expr:
     return (_reduce(num, pairs) / _reduce(den, pairs)).xreplace(back)
 
 
+def equal_parts(a: tuple, b: tuple) -> bool:
+    """Whether two :func:`normal_parts` results are the same expression."""
+    (na, da, pa), (nb, db, pb) = a, b
+    if da == 1 and db == 1:
+        return sp.expand(na - nb) == 0
+    return _reduce(na * db - nb * da, pa + pb) == 0
+
+
 def is_zero(expr: sp.Expr, budget: float | None = 2.0) -> bool | None:
     """True or False if ``expr`` is identically zero, None if that is not settled within ``budget`` s."""
     try:
         with time_budget(budget, "symbolic zero test"):
-            placed, _, pairs = _placeholders(sp.sympify(expr))
-            num, _ = sp.fraction(sp.together(placed))
-            return _reduce(num, pairs) == 0
+            return normal_parts(expr)[0] == 0
     except ResourceLimitError:
         return None
     except (sp.PolynomialError, TypeError, ValueError, ZeroDivisionError):
