@@ -112,12 +112,9 @@ def main(argv=None) -> int:
 
         bench_grading.run(args.quick)
     if args.section in ("batch", "all"):
-        try:
-            import bench_batch
-        except ImportError:
-            print("== batch grading: not available yet")
-        else:
-            bench_batch.run(args.quick)
+        import bench_batch
+
+        bench_batch.run(args.quick)
     return 0
 
 

@@ -86,14 +86,15 @@ def write_student(folder: Path, student: str, kind: str) -> None:
             (d / f"{doc['problem']}.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
 
 
-def make_class(folder: Path) -> dict[str, tuple[str, int]]:
-    """Write the class; return student -> (kind, expected total)."""
+def make_class(folder: Path, size: int | None = None) -> dict[str, tuple[str, int]]:
+    """Write the class (KINDS as listed, or ``size`` students in the same proportions); return
+    student -> (kind, expected total)."""
+    kinds = [kind for kind, (count, _) in KINDS.items() for _ in range(count)]
+    if size is not None:
+        kinds = [kinds[(i * len(kinds)) // size] for i in range(size)]
     expected = {}
-    n = 0
-    for kind, (count, total) in KINDS.items():
-        for _ in range(count):
-            student = f"s{n:03d}-{kind}"
-            write_student(folder, student, kind)
-            expected[student] = (kind, total)
-            n += 1
+    for n, kind in enumerate(kinds):
+        student = f"s{n:03d}-{kind}"
+        write_student(folder, student, kind)
+        expected[student] = (kind, KINDS[kind][1])
     return expected

@@ -376,11 +376,6 @@ def test_at_without_equals_is_a_usage_error():
     assert "Invalid value for --at: expected NAME=VALUE, got 'theta1'" in result.stderr
 
 
-@pytest.mark.xfail(
-    reason="--at theta1=1/0 is accepted: with every value given, float(zoo) raises TypeError (a traceback, "
-    "exit 1); with some values, the answer is printed as nan/zoo with exit 0",
-    strict=True,
-)
 @pytest.mark.parametrize("every", [True, False], ids=["every-value", "some-values"])
 def test_at_division_by_zero_is_refused(every):
     values = dict(CRAIG_AT, theta1="1/0") if every else {"theta1": "1/0"}
@@ -427,10 +422,6 @@ def test_problem_is_a_directory():
     assert "is a directory" in result.stderr
 
 
-@pytest.mark.xfail(
-    reason="a control character in a problem file escapes as yaml.reader.ReaderError (a traceback, exit 1)",
-    strict=True,
-)
 def test_problem_file_with_a_control_character(tmp_path):
     path = write(tmp_path, "bad.yaml", "id: x\x07\n")
     assert_one_line_error(run("solve", path), path)
@@ -499,11 +490,6 @@ def test_check_text_report():
     assert plain.stdout == result.stdout
 
 
-@pytest.mark.xfail(
-    reason="--color has no effect when stdout is not a terminal: result_text adds the ANSI codes but "
-    "click.echo strips them again (it is not called with color=True)",
-    strict=True,
-)
 def test_check_color_flag_colours_a_pipe():
     coloured = run("check", problem_path("seed-q2-pr"), str(SOLUTIONS / "seed-q2-pr.yaml"), "--color")
     assert_clean_exit(coloured, 0)
@@ -594,11 +580,6 @@ def _limit_memory():  # pragma: no cover (runs in the child)
     resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
 
 
-@pytest.mark.xfail(
-    reason="an alias bomb within max_aliases (30 levels of 2: 60 aliases, 2**30 leaves) under the allowed "
-    "'notes' key makes check hang: parse.read_submissions hashes repr(doc) of the whole expanded document",
-    strict=True,
-)
 def test_check_submission_alias_bomb_is_refused_quickly(tmp_path):
     lines = ["problem: seed-q2-pr", "notes:", "  a0: &a0 [lol, lol]"]
     lines += [f"  a{k}: &a{k} [*a{k - 1}, *a{k - 1}]" for k in range(1, 30)]
@@ -663,10 +644,6 @@ def test_template_output_file(tmp_path):
     assert long.read_text(encoding="utf-8") == out.read_text(encoding="utf-8")
 
 
-@pytest.mark.xfail(
-    reason="template -o into a folder that does not exist raises FileNotFoundError (a traceback, exit 1)",
-    strict=True,
-)
 def test_template_output_into_a_missing_folder(tmp_path):
     out = str(tmp_path / "no" / "such" / "blank.yaml")
     assert_one_line_error(run("template", problem_path("seed-q2-pr"), "-o", out), out)

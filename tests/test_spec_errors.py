@@ -228,7 +228,7 @@ CASES = [
     ("links-missing", one_link, drop("links"),
      "links", ["expected a list with one entry per joint, got nothing"]),
     ("links-count", one_link, lambda d: d["links"].append({"mass": 1, "com": [0, 0, 0], "inertia": 0}),
-     "links", ["expected 1 links (one per joint), got 2"]),
+     "links", ["expected one link per joint (1), got 2"]),
     ("trajectory-of-unknown-variable", one_link, top(trajectory={"theta9": "b*t"}),
      "trajectory.theta9", ["not a joint variable; the joint variables are ['theta1']"]),
     ("trajectory-not-a-mapping", one_link, top(trajectory="b*t"),
@@ -277,9 +277,9 @@ CASES = [
     ("parameters-not-a-mapping", one_link, top(parameters=["m1"]),
      "parameters", ["expected a mapping from symbol names to attributes, got ['m1']"]),
     ("parameter-named-pi", one_link, top(parameters={"pi": {}}),
-     "parameters.pi", ["expected a symbol name (letters, digits, '_'; not pi, E or t), got 'pi'"]),
+     "parameters.pi", ["expected a symbol name (letters, digits, '_'; not pi, E, t or a function name), got 'pi'"]),
     ("parameter-name-not-a-name", one_link, top(parameters={"m-1": {}}),
-     "parameters.m-1", ["expected a symbol name (letters, digits, '_'; not pi, E or t), got 'm-1'"]),
+     "parameters.m-1", ["expected a symbol name (letters, digits, '_'; not pi, E, t or a function name), got 'm-1'"]),
     ("positive-not-a-boolean", one_link, top(parameters={"m1": {"positive": 1}}),
      "parameters.m1.positive", ["expected true or false, got 1"]),
     ("nonzero-not-a-boolean", one_link, top(parameters={"m1": {"nonzero": "no"}}),
@@ -342,7 +342,7 @@ CASES = [
     ("inertia-not-symmetric", one_link, link0(inertia=[[1, 2, 0], [0, 1, 0], [0, 0, 1]]),
      "links[0].inertia", ["an inertia tensor must be symmetric"]),
     ("trajectory-of-joint-variables", two_link, top(trajectory={"theta1": "theta2*t"}),
-     "trajectory.theta1", ["a trajectory is a function of t and the parameters, not of joint variables"]),
+     "trajectory.theta1", ["may appear only in joint 2's DH row"]),
 ]
 
 
@@ -368,7 +368,7 @@ def test_ask_without_a_hint():
 
 def test_no_joints_also_mismatches_the_links():
     error = assert_fails(mutate(one_link, top(joints=[])), "joints", "expected a non-empty list of DH rows, got []", count=2)
-    assert "expected 0 links (one per joint), got 1" in complaint_line(error, "links")
+    assert "expected one link per joint (0), got 1" in complaint_line(error, "links")
 
 
 def test_question_lookup_names_the_known_ids():
@@ -426,27 +426,26 @@ def test_several_name_errors_are_reported_together():
     assert {format_path(c.path) for c in info.value.complaints} == {"links[0].mass", "links[0].com[0]", "parameters.theta1"}
 
 
-@pytest.mark.xfail(
-    reason="validation is staged: complaints found while building the robot (symmetry, offsets) and about "
-    "aliases are only reported once every earlier complaint is fixed, not all together",
-    strict=True,
-)
-def test_errors_of_every_stage_are_reported_together():
-    data = mutate(
-        one_link,
-        both(joint0(alhpa=0), link0(inertia=[[1, 2, 0], [0, 1, 0], [0, 0, 1]]), top(aliases={"B": "nope"})),
-    )
-    with pytest.raises(SpecError) as info:
-        build(data)
-    paths = {format_path(c.path) for c in info.value.complaints}
-    assert paths == {"joints[0].alhpa", "links[0].inertia", "aliases.B"}
+def test_complaints_come_in_the_documented_rounds():
+    """docs/problem-format.md: structure and entries first, then symbols, then the built robot, then aliases."""
+    asymmetric = [[1, 2, 0], [0, 1, 0], [0, 0, 1]]
+    data = mutate(one_link, both(joint0(alhpa=0), link0(mass="theta1_dot", inertia=asymmetric), top(aliases={"B": "nope"})))
+    rounds = []
+    fixes = [
+        lambda d: d["joints"][0].pop("alhpa"),
+        link0(mass="m1"),
+        link0(inertia=0),
+        top(aliases={"B": "m1"}),
+    ]
+    for fix in fixes:
+        with pytest.raises(SpecError) as info:
+            build(data)
+        rounds.append({format_path(c.path) for c in info.value.complaints})
+        fix(data)
+    assert rounds == [{"joints[0].alhpa"}, {"links[0].mass"}, {"links[0].inertia"}, {"aliases.B"}]
+    assert dict(build(data).aliases) == {"B": "m1"}
 
 
-@pytest.mark.xfail(
-    reason="'t' is refused outside a trajectory only when there is no trajectory; with one, a DH entry "
-    "such as a: t is accepted although the engine treats it as a constant (wrong velocities)",
-    strict=True,
-)
 def test_time_in_a_dh_entry_is_refused_even_with_a_trajectory():
     data = mutate(one_link, both(joint0(a="t"), top(trajectory={"theta1": "b*t"})))
     assert_fails(data, "joints[0].a", "'t' (time) may appear only in a trajectory")
@@ -502,7 +501,7 @@ def test_invalid_yaml_has_line_and_column():
 
 
 def test_invalid_yaml_mapping_value():
-    assert_fails("id: a: b\n", "<top level>", "invalid YAML: line 1, column 6: mapping values are not allowed here")
+    assert_fails("id: a: b\n", "<top level>", "invalid YAML: line 1, column 6: mapping values are not allowed in this context")
 
 
 def test_python_tag_is_refused_and_never_run(tmp_path):
@@ -545,7 +544,7 @@ def test_alias_bomb_is_refused_quickly():
     # 12 references on each of 9 levels: 12**9 (5e9) "lol"s if expanded
     text = "\n".join(["notes:", *_laughs(12, 9, "  "), "title: *lol9"]) + "\n" + dump(one_link())
     start = time.perf_counter()
-    error = assert_fails(text, "<top level>", "more than 100 YAML aliases (*name); write the values out")
+    error = assert_fails(text, "<top level>", "the YAML expands to more than 200,000 values")
     assert time.perf_counter() - start < 2
     assert len(error.complaints) == 1
 
@@ -576,12 +575,6 @@ def _limit_memory():  # pragma: no cover (runs in the child)
     resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
 
 
-@pytest.mark.xfail(
-    reason="the classic billion laughs uses only 90 aliases (< max_aliases=100) and is not refused; when an "
-    "alias is used where a complaint quotes the value (_show calls repr on the whole expanded structure), "
-    "validation runs for minutes and GBs",
-    strict=True,
-)
 def test_classic_billion_laughs_used_in_a_value_is_refused_quickly():
     # the textbook bomb: 10 references on each of 9 levels, 10**9 "lol"s if expanded
     text = "\n".join(["notes:", *_laughs(10, 9, "  "), "title: *lol9"]) + "\n" + dump(one_link())
@@ -608,11 +601,13 @@ def test_nesting_too_deep():
 
 def test_nesting_beyond_python_recursion():
     text = "notes: " + "[" * 5000 + "]" * 5000 + "\n"
-    assert_fails(text, "<top level>", "YAML nested too deeply", limits=YamlLimits(max_depth=10**6))
+    assert_fails(text, "<top level>", "YAML nested more than 64 levels deep")
+    with pytest.raises(SpecError):  # even with the depth limit lifted: a clean error, never a RecursionError
+        build(text, limits=YamlLimits(max_depth=10**6))
 
 
 def test_too_many_nodes():
-    assert_fails(dump(one_link()), "<top level>", "more than 10 YAML nodes; the file is too large",
+    assert_fails(dump(one_link()), "<top level>", "the YAML expands to more than 10 values; the file is too large",
                  limits=YamlLimits(max_nodes=10))
 
 
@@ -628,18 +623,13 @@ def test_two_documents():
 
 def test_too_many_documents():
     text = "---\na: 1\n---\nb: 2\n---\nc: 3\n"
-    assert_fails(text, "<top level>", "more than 2 YAML documents", limits=YamlLimits(max_documents=2))
+    assert_fails(text, "<top level>", "more YAML documents than the limit of 2", limits=YamlLimits(max_documents=2))
 
 
 def test_empty_document_is_not_a_problem():
     assert_fails("---\n...\n", "<top level>", "expected a mapping (a problem), got nothing")
 
 
-@pytest.mark.xfail(
-    reason="a control character makes PyYAML's reader raise ReaderError in the loader's constructor, "
-    "outside the try block of yamlio._load: a raw yaml.reader.ReaderError escapes (a traceback in the CLI)",
-    strict=True,
-)
 def test_control_character_is_a_located_error():
     assert_fails(dump(one_link()).replace("one-link", "one-link\x07"), "<top level>", "invalid YAML")
 

@@ -59,14 +59,18 @@ __all__ = [
 SUBMISSION_SUFFIXES = (".yaml", ".yml")
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the new one, never half."""
+def write_atomic(path: Path, text: str, durable: bool = False) -> None:
+    """Write ``text`` to ``path`` so that readers see the old file or the new one, never half.
+
+    ``durable`` also flushes it to disk before the rename (for records a re-run relies on).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w", encoding="utf-8", newline="") as handle:
         handle.write(text)
-        handle.flush()
-        os.fsync(handle.fileno())
+        if durable:
+            handle.flush()
+            os.fsync(handle.fileno())
     os.replace(tmp, path)
 
 
@@ -445,7 +449,7 @@ def grade_class(
 
     def on_record(record: dict) -> None:
         record["fingerprint"] = fingerprints[record["student"]]
-        write_atomic(record_path(records, record["student"]), json.dumps(record, sort_keys=True, indent=1))
+        write_atomic(record_path(records, record["student"]), json.dumps(record, sort_keys=True, indent=1), durable=True)
         if progress:
             progress(1)
 

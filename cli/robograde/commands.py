@@ -52,6 +52,8 @@ def _assignments(values: tuple[str, ...]) -> dict[str, str]:
         name, sep, value = item.partition("=")
         if not sep or not name.strip() or not value.strip():
             raise click.BadParameter(f"expected NAME=VALUE, got {item!r}", param_hint="--at")
+        if name.strip() in out:
+            raise click.BadParameter(f"{name.strip()} is given twice", param_hint="--at")
         out[name.strip()] = value.strip()
     return out
 
@@ -94,7 +96,7 @@ def check_command(problem, submission, fmt, reveal, color):
         click.echo(result_json(result), nl=False)
     else:
         use_color = sys.stdout.isatty() if color is None else color
-        click.echo(result_text(result, color=use_color), nl=False)
+        click.echo(result_text(result, color=use_color), nl=False, color=use_color)
     sys.exit(0 if result.all_correct else 1)
 
 
@@ -106,8 +108,11 @@ def template_command(problem, output):
     """Write a blank submission for PROBLEM: the questions, their shapes and the symbols allowed."""
     text = template_yaml(ProblemSpec.from_file(problem))
     if output:
-        with open(output, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        try:
+            with open(output, "w", encoding="utf-8") as handle:
+                handle.write(text)
+        except OSError as exc:
+            raise InputError(f"{output}: cannot write the template: {exc.strerror or exc}") from None
     else:
         click.echo(text, nl=False)
 

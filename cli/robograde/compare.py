@@ -24,9 +24,9 @@ from typing import Callable, Sequence
 import numpy as np
 import sympy as sp
 
-from .engine import expected_shape, reference
+from .engine import dynamics_ne, expected_shape, jacobian, jacobian_derivative, reference
 from .engine.chain import frame_pose, tmatvec
-from .engine.simplify import equal_parts, normal_parts, trig_normal_form
+from .engine.simplify import equal_parts, normal_parts, tidy, trig_normal_form
 from .errors import FormulaError, ResourceLimitError
 from .limits import time_budget
 from .parse import Answer
@@ -47,6 +47,7 @@ MISTAKES: dict[str, str] = {
     "transposed": "The answer is the transpose of the correct matrix.",
     "entries_swapped": "The right entries are in the wrong places (rows or entries swapped).",
     "wrong_frame": "This is the right quantity expressed in the wrong frame.",
+    "gravity_missing": "Gravity is missing.",
     "gravity_sign": "Gravity has the wrong sign.",
     "gravity_direction": "Gravity acts in the wrong direction.",
     "gravity_in_acceleration": (
@@ -179,11 +180,30 @@ class QuestionReference:
         cached = problem_ref.exact.get(question.id)
         self.exact = cached if cached is not None else reference(robot, question)
         self._evaluate = _lambdify(problem_ref.symbols, problem_ref.order, self.exact)
-        self._normal: dict[tuple[int, int], tuple] = {}
+        self._normal: dict[tuple, object] = {}
         self.proofs: dict[tuple[int, int, str], bool] = {}  # (r, c, answer text) -> proven equal
 
     def evaluate(self, values: dict) -> np.ndarray:
         return self._evaluate(values)
+
+    def depends_on(self, r: int, c: int) -> set[str]:
+        """Names of the symbols the reference entry really depends on (cancelled ones left out)."""
+        key = ("depends", r, c)
+        if key not in self._normal:
+            try:
+                with time_budget(1.0, "dependency check"):
+                    found = trig_normal_form(self.exact[r, c]).free_symbols
+            except ResourceLimitError:
+                found = self.exact[r, c].free_symbols
+            self._normal[key] = {s.name for s in found}
+        return self._normal[key]
+
+    def readable(self, r: int, c: int) -> sp.Expr:
+        """The reference entry simplified for showing to a student (only when answers are revealed)."""
+        key = ("readable", r, c)
+        if key not in self._normal:
+            self._normal[key] = tidy(self.exact[r, c], budget=2.0, rates=self.problem_ref.robot.qd + self.problem_ref.robot.qdd)
+        return self._normal[key]
 
     def normal(self, r: int, c: int) -> tuple:
         """The reference entry's normal form (see engine.simplify.normal_parts), computed once."""
@@ -200,12 +220,16 @@ class QuestionReference:
             row = []
             for c in range(self.shape[1]):
                 entry = self.exact[r, c]
+                terms: list = []
                 try:
                     with time_budget(1.0, "term split"):
-                        terms = sp.Add.make_args(sp.expand(trig_normal_form(entry)))
+                        # terms of the readable form keep cos(theta1 + theta2) whole; the
+                        # normal form's terms are products of single angles: try both
+                        for form in (self.readable(r, c), trig_normal_form(entry)):
+                            terms += [t for t in sp.Add.make_args(sp.expand(form)) if t not in terms]
                 except ResourceLimitError:
-                    terms = ()
-                if 1 < len(terms) <= 40:
+                    pass
+                if 1 < len(terms) <= 60:
                     row.append(_lambdify(self.problem_ref.symbols, self.problem_ref.order, sp.Matrix([list(terms)])))
                 else:
                     row.append(None)
@@ -214,44 +238,86 @@ class QuestionReference:
 
     @cached_property
     def alternatives(self) -> list[tuple[str, str, Callable[[dict], np.ndarray]]]:
-        """Wrong-but-recognisable answers: (mistake code, detail, evaluator)."""
+        """Wrong-but-recognisable answers: (mistake code, detail, evaluator), most telling first.
+
+        Each is derived under a time budget and skipped if it does not fit
+        (a Cartesian mass matrix in another frame can be expensive).
+        """
         robot, q, pr = self.problem_ref.robot, self.question, self.problem_ref
+        candidates: list[tuple[str, str, Callable[[], sp.MatrixBase]]] = []
         out = []
-        frame_asks = {
-            "angular_velocity", "angular_acceleration", "linear_velocity", "linear_acceleration",
-            "com_velocity", "com_acceleration", "jacobian", "jacobian_derivative",
-            "cartesian_mass_matrix", "cartesian_velocity_terms", "cartesian_gravity_terms",
-        }
-        if q.ask in frame_asks:
+        if q.ask in _FRAME_ASKS:
             for f in range(robot.dof + 1):
                 if f == q.frame:
                     continue
-                other = replace(q, frame=f)
-                try:
-                    exact = reference(robot, other)
-                except (ZeroDivisionError, ValueError):
-                    continue
-                out.append(("wrong_frame", f"it is expressed in frame {{{f}}}, not {{{q.frame}}}", _lambdify(pr.symbols, pr.order, exact)))
+                detail = f"it is expressed in frame {{{f}}}, not {{{q.frame}}}"
+                if q.ask.startswith("cartesian_") and not robot.trajectory:
+                    out.append(("wrong_frame", detail, _cartesian_numeric(pr, replace(q, frame=f))))
+                else:
+                    candidates.append(("wrong_frame", detail, lambda f=f: reference(robot, replace(q, frame=f))))
         if q.ask in ("gravity_terms", "joint_torques", "cartesian_gravity_terms") and any(g != 0 for g in robot.gravity):
+            zero = (sp.Integer(0),) * 3
+            options = [("gravity_missing", "", zero), ("gravity_sign", "gravity points the other way", tuple(-g for g in robot.gravity))]
             magnitude = sp.sqrt(sum(g**2 for g in robot.gravity))
-            options = [("gravity_sign", "gravity points the other way", tuple(-g for g in robot.gravity))]
             for axis in range(3):
                 for sign in (1, -1):
                     vec = [sp.Integer(0)] * 3
                     vec[axis] = sign * magnitude
-                    if tuple(vec) != tuple(robot.gravity) and tuple(vec) != tuple(-g for g in robot.gravity):
-                        name = "XYZ"[axis]
-                        options.append(("gravity_direction", f"gravity acts along {'+' if sign > 0 else '-'}{name}0", tuple(vec)))
+                    if tuple(vec) not in (tuple(robot.gravity), options[1][2]):
+                        options.append(("gravity_direction", f"gravity acts along {'+' if sign > 0 else '-'}{'XYZ'[axis]}0", tuple(vec)))
             for code, detail, g in options:
-                other_robot = replace(robot, gravity=g)
-                exact = reference(other_robot, q)
-                out.append((code, detail, _lambdify(pr.symbols, pr.order, exact)))
+                candidates.append((code, detail, lambda g=g: reference(replace(robot, gravity=g), q)))
         if q.ask in ("linear_acceleration", "com_acceleration") and any(g != 0 for g in robot.gravity):
             g_in_frame = sp.Matrix(tmatvec(frame_pose(robot, q.frame).R, robot.gravity))
             for sign in (1, -1):
-                exact = self.exact - sign * g_in_frame
-                out.append(("gravity_in_acceleration", "", _lambdify(pr.symbols, pr.order, exact)))
+                candidates.append(("gravity_in_acceleration", "", lambda sign=sign: self.exact - sign * g_in_frame))
+        for code, detail, build in candidates:
+            try:
+                with time_budget(2.0, "deriving a likely mistake"):
+                    exact = build()
+                    if robot.trajectory:
+                        exact = exact.xreplace(robot.trajectory_substitution())
+                out.append((code, detail, _lambdify(pr.symbols, pr.order, exact)))
+            except (ResourceLimitError, ZeroDivisionError, ValueError):
+                continue
         return out
+
+
+def _cartesian_numeric(pr: ProblemReference, question: Question) -> Callable[[dict], np.ndarray]:
+    """M_x, V_x or G_x (Craig eqs. 6.99-6.101) evaluated with numpy from J, Jdot, M, V, G at the sample points.
+
+    Cheaper than the symbolic inverse, and used for the likely-mistake check of another frame.
+    """
+    robot = pr.robot
+    J = _lambdify(pr.symbols, pr.order, jacobian(robot, question.frame, question.rows))
+    Jd = _lambdify(pr.symbols, pr.order, jacobian_derivative(robot, question.frame, question.rows))
+    M, V, G = (_lambdify(pr.symbols, pr.order, m) for m in dynamics_ne(robot))
+    qd_names = [j.qd.name for j in robot.joints]
+
+    def evaluate(values: dict) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            Jn = J(values)
+            if not np.isfinite(Jn).all():
+                return np.full(Jn.shape[:1] + (0, 0), np.nan)
+            Jinv = np.linalg.pinv(Jn)
+            JinvT = np.swapaxes(Jinv, 1, 2)
+            if question.ask == "cartesian_mass_matrix":
+                return JinvT @ M(values) @ Jinv
+            if question.ask == "cartesian_gravity_terms":
+                return JinvT @ G(values)
+            qd = np.stack([values[n] for n in qd_names], axis=-1)[..., None]
+            return JinvT @ (V(values) - M(values) @ Jinv @ Jd(values) @ qd)
+
+    return evaluate
+
+
+_FRAME_ASKS = frozenset(
+    {
+        "angular_velocity", "angular_acceleration", "linear_velocity", "linear_acceleration",
+        "com_velocity", "com_acceleration", "jacobian", "jacobian_derivative",
+        "cartesian_mass_matrix", "cartesian_velocity_terms", "cartesian_gravity_terms",
+    }
+)
 
 
 # --------------------------------------------------------------------------- comparison
@@ -282,8 +348,9 @@ def compare(
         return Verdict(question.id, "invalid", feedback=(f"Could not read the answer: {answer.error}",), expected_shape=shape)
     mistakes: list[Mistake] = []
     feedback: list[str] = []
-    for written, meant in answer.case_corrections:
-        mistakes.append(Mistake("symbol_case", f"'{written}' was read as '{meant}': symbols are case-sensitive."))
+    if answer.case_corrections:
+        read = ", ".join(f"'{written}' as '{meant}'" for written, meant in answer.case_corrections)
+        mistakes.append(Mistake("symbol_case", f"Symbols are case-sensitive: read {read}."))
     rows = [list(r) for r in answer.rows]
     got_shape = (len(rows), len(rows[0]))
     if got_shape != shape:
@@ -325,7 +392,7 @@ def compare(
                 entries.append(EntryVerdict((r, c), "correct"))
             else:
                 bad = idx[np.flatnonzero(~ok)[0]]
-                relevant = rows[r][c].names | {s.name for s in qref.exact[r, c].free_symbols}
+                relevant = rows[r][c].names | qref.depends_on(r, c)
                 point = tuple((name, float(values[name][bad])) for name in pr.order if name in relevant)
                 codes = _entry_mistakes(a[idx], b[idx], scale, qref, r, c, values, idx)
                 entries.append(
@@ -333,8 +400,11 @@ def compare(
                                  got=float(a[bad]), expected=float(b[bad]))
                 )
 
-    # matrix-level diagnosis
-    mistakes += _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale, rows)
+    # matrix-level diagnosis; a swap or transposition explains the wrong entries better than per-entry codes
+    matrix_level = _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale, rows)
+    if any(m.code in ("entries_swapped", "transposed") for m in matrix_level):
+        entries = [replace(e, mistakes=()) for e in entries]
+    mistakes += matrix_level
 
     # symbolic confirmation of the entries that agree numerically
     method = "numeric"
@@ -518,7 +588,7 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
             detail += f" instead of {_fmt(e.expected)}." if reveal else "."
             sentence += detail
         if reveal:
-            sentence += f" Expected: {sp.sstr(qref.exact[e.index])}."
+            sentence += f" Expected: {sp.sstr(qref.readable(*e.index))}."
         out.append(where + sentence)
     if len(wrong) > 12:
         out.append(f"... and {len(wrong) - 12} more wrong entries.")

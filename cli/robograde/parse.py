@@ -59,6 +59,7 @@ class NameResolver:
             self.table.setdefault(alias, target)
         for joint in robot.joints:
             self._add_rate_spellings(joint.variable)
+        self._joint_names = {n for j in robot.joints for n in (j.variable, j.qd.name, j.qdd.name)}
         revolute = {j.index: j.variable for j in robot.joints if j.is_revolute}
         self._shorthand = revolute if len(robot.joints) <= 9 else {}
         self._lower = {}
@@ -111,13 +112,16 @@ class NameResolver:
                 return found
         if plain in ("pi", "E"):
             return plain
+        joined = re.sub(r"(?<=[A-Za-z])_(?=\d)", "", plain)  # theta_1 -> theta1, theta_1_dot -> theta1_dot
+        if joined != plain and joined in self._joint_names:
+            return self.table[joined]
         candidates = self._lower.get(plain.lower(), [])
         if len(candidates) == 1:
             if case_hits is not None:
                 case_hits.add((name, candidates[0]))
             return candidates[0]
         known = sorted(self.symbols)
-        hint = difflib.get_close_matches(plain, known + list(self.table), n=1, cutoff=0.5)
+        hint = difflib.get_close_matches(plain, known, n=1, cutoff=0.5)
         suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
         raise FormulaError(
             f"{name!r} is not a symbol of this problem{suggestion} (symbols: {', '.join(known)})"

@@ -53,8 +53,30 @@ def describe(question: Question) -> str:
     return text
 
 
+def decimals(expr: sp.Basic) -> sp.Basic:
+    """Exact decimal fractions (2159/5000) written as the decimals they came from (0.4318), exactly."""
+    mapping = {}
+    for r in expr.atoms(sp.Rational):
+        if r.is_Integer:
+            continue
+        q = int(r.q)
+        twos = fives = 0
+        while q % 2 == 0:
+            q //= 2
+            twos += 1
+        while q % 5 == 0:
+            q //= 5
+            fives += 1
+        if q == 1 and r.q >= 1000:
+            places = max(twos, fives)
+            digits = len(str(abs(int(r.p * 10**places // r.q)))) + 1
+            mapping[r] = sp.Float(r, max(digits, places + 1))
+    return expr.xreplace(mapping) if mapping else expr
+
+
 def entry_text(expr: sp.Expr) -> str:
-    """One entry as plain text sympy can parse."""
+    """One entry as plain text sympy can parse (exact decimal fractions as decimals)."""
+    expr = decimals(expr)
     return sp.sstr(expr, order="none") if expr.is_Add else sp.sstr(expr)
 
 
@@ -108,7 +130,7 @@ def solution_text(solution: Solution, *, shorthand: bool = True) -> str:
         lines.append("notation: c1 = cos(theta1), s12 = sin(theta1 + theta2), ...; dots are time derivatives")
     for qid, matrix in solution.answers:
         q = problem.question(qid)
-        shown = display_form(problem, matrix) if shorthand else matrix
+        shown = display_form(problem, decimals(matrix)) if shorthand else decimals(matrix)
         lines += ["", _headline(problem, q), _pretty(shown)]
     return "\n".join(lines) + "\n"
 
@@ -136,7 +158,7 @@ def solution_latex(solution: Solution) -> str:
     out = [f"% robograde answer key for {problem.id}", rf"\subsection*{{{_tex_escape(problem.title or problem.id)}}}"]
     for qid, matrix in solution.answers:
         q = problem.question(qid)
-        body = sp.latex(sp.Matrix(matrix), symbol_names=names, mat_delim="[", mat_str="array")
+        body = sp.latex(sp.Matrix(decimals(matrix)), symbol_names=names, mat_delim="[", mat_str="array")
         out += [
             "",
             f"% question {qid}",

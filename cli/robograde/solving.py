@@ -41,6 +41,7 @@ class Solution:
 def parse_values(problem: ProblemSpec, assignments: Mapping[str, str]) -> dict[str, sp.Expr]:
     """Read ``NAME=VALUE`` assignments: VALUE is a number or an expression of constants (``pi/2``, ``90deg``)."""
     symbols = problem.robot.symbols()
+    prescribed = {s.name for s in problem.robot.trajectory_substitution()}
     out: dict[str, sp.Expr] = {}
     for name, text in assignments.items():
         if name not in symbols:
@@ -58,7 +59,12 @@ def parse_values(problem: ProblemSpec, assignments: Mapping[str, str]) -> dict[s
         unknown = formula.names - set(symbols)
         if unknown:
             raise SpecError.at(problem.source, ("--at", name), f"unknown names in the value: {', '.join(sorted(unknown))}")
-        out[name] = formula.to_sympy(symbols)
+        value = formula.to_sympy(symbols)
+        if formula.is_constant() and not (value.is_finite and value.is_real):
+            raise SpecError.at(problem.source, ("--at", name), f"expected a finite real number, got {text!r} = {value}")
+        if name in prescribed:
+            raise SpecError.at(problem.source, ("--at", name), f"{name} follows the prescribed trajectory; give a value of t instead")
+        out[name] = value
     return out
 
 

@@ -72,7 +72,10 @@ _LINK_KEYS = frozenset({"mass", "com", "inertia", "name"})
 _PARAM_KEYS = frozenset({"positive", "sample", "description", "nonzero"})
 _JOINT_TYPES = {"revolute": "revolute", "r": "revolute", "prismatic": "prismatic", "p": "prismatic"}
 _SCORINGS = ("per_entry", "all_or_nothing")
-_RESERVED = frozenset({"pi", "E", "t"})
+_FUNCTIONS = frozenset(
+    "sin cos tan sec csc cot asin acos atan atan2 sinh cosh tanh exp log sqrt Abs sign".split()
+)
+_RESERVED = frozenset({"pi", "E", "t"}) | _FUNCTIONS
 _IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*\Z")
 
@@ -260,7 +263,8 @@ class _Builder:
     def __init__(self, source: str | None):
         self.source = source
         self.complaints: list[Complaint] = []
-        self.names_seen: dict[str, tuple] = {}
+        self.names_seen: dict[str, tuple] = {}  # name -> first YAML path using it
+        self.name_uses: dict[str, list[tuple]] = {}  # name -> every YAML path using it
 
     def fail(self, path: Sequence, message: str) -> None:
         self.complaints.append(Complaint(self.source, path, message))
@@ -307,6 +311,7 @@ class _Builder:
             return None
         for name in formula.names:
             self.names_seen.setdefault(name, tuple(path))
+            self.name_uses.setdefault(name, []).append(tuple(path))
         return formula
 
     def vector(self, value: Any, path: Sequence, what: str) -> list[Formula | None] | None:
@@ -362,7 +367,7 @@ class _Builder:
             self.fail(("links",), f"expected a list with one entry per joint, got {_show(raw_links)}")
             raw_links = []
         elif len(raw_links) != len(raw_joints):
-            self.fail(("links",), f"expected {len(raw_joints)} links (one per joint), got {len(raw_links)}")
+            self.fail(("links",), f"expected one link per joint ({len(raw_joints)}), got {len(raw_links)}")
         links = [self.link(v, k) for k, v in enumerate(raw_links)]
 
         gravity = self.vector(top.get("gravity", [0, 0, 0]), ("gravity",), "the gravitational acceleration in {0}")
@@ -491,9 +496,9 @@ class _Builder:
             return {}
         out: dict[str, dict] = {}
         for name, attrs in raw.items():
-            path = ("parameters", name)
+            path = ("parameters", str(name))
             if not isinstance(name, str) or not _IDENT.match(name) or name in _RESERVED:
-                self.fail(path, f"expected a symbol name (letters, digits, '_'; not pi, E or t), got {_show(name)}")
+                self.fail(path, f"expected a symbol name (letters, digits, '_'; not pi, E, t or a function name), got {_show(name)}")
                 continue
             if attrs is None:
                 attrs = {}
@@ -621,8 +626,13 @@ class _Builder:
             self.fail(self.names_seen.get(name, ("parameters", name)), f"{name!r} is reserved for a joint rate")
         for name in sorted(set(declared) & set(variables)):
             self.fail(("parameters", name), f"{name!r} is a joint variable, not a constant parameter")
-        if "t" in self.names_seen and not trajectory:
-            self.fail(self.names_seen["t"], "'t' (time) may appear only in a trajectory")
+        for path in self.name_uses.get("t", []):
+            if path[0] != "trajectory":
+                self.fail(path, "'t' (time) may appear only in a trajectory")
+        for k, variable in enumerate(variables):
+            for path in self.name_uses.get(variable, []):
+                if path[0] != "joints" or path[1] != k:
+                    self.fail(path, f"the joint variable {variable!r} may appear only in joint {k + 1}'s DH row")
         params: dict[str, Parameter] = {}
         for name in sorted(names - set(variables) - {"t"}):
             info = declared.get(name, {"positive": False, "sample": None, "description": ""})
@@ -666,9 +676,6 @@ class _Builder:
             link_objs.append(Link(k, mass, com, inertia))  # type: ignore[arg-type]
         traj_t = dict(table, t=TIME)
         traj = tuple((name, f.to_sympy(traj_t)) for name, f in trajectory.items())
-        for name, f in trajectory.items():
-            if set(f.names) & set(variables):
-                self.fail(("trajectory", name), "a trajectory is a function of t and the parameters, not of joint variables")
         return Robot(
             convention=convention,
             joints=tuple(joint_objs),

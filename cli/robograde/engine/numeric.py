@@ -62,17 +62,15 @@ class NumericRobot:
         return len(self.revolute)
 
     @cached_property
-    def _constants(self) -> list[dict]:
-        """Per link: Rx(alpha) and its transpose, and the skew matrices of the constant vectors.
+    def _skews(self) -> tuple[np.ndarray, np.ndarray]:
+        """[p]x of each centre of mass, and [P]x of each ^{i-1}P_i where it is constant (revolute joints).
 
-        With row vectors, v x c = v @ [c]x and Rx(alpha)^T v = v @ Rx(alpha).
+        With row vectors, v x c = v @ [c]x.
         """
-        out = []
-        for i in range(self.n):
-            ca, sa = np.cos(self.alpha[i]), np.sin(self.alpha[i])
-            Rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
-            out.append({"Rx": Rx, "RxT": Rx.T.copy(), "com_x": _skew(self.com[i]), "I": self.inertia[i], "IT": self.inertia[i].T.copy()})
-        return out
+        com = np.array([_skew(c) for c in self.com])
+        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
+        P = np.stack([self.a, -sa * self.d0, ca * self.d0], axis=-1)
+        return com, np.array([_skew(p) for p in P])
 
     def tau(self, q, qd, qdd, gravity: bool = True) -> np.ndarray:
         """Joint torques/forces, shape (B, N), for q, qd, qdd of shape (B, N) or (N,)."""
@@ -80,56 +78,63 @@ class NumericRobot:
         q, qd, qdd = np.broadcast_arrays(q, qd, qdd)
         return self._rnea(q, qd, qdd, self.gravity if gravity else np.zeros(3))
 
-    def _rnea(self, q, qd, qdd, g) -> np.ndarray:
-        B, n = q.shape
-        consts = self._constants
+    def _steps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """^{i-1}R_i (B, N, 3, 3) and ^{i-1}P_i (B, N, 3) at joint positions q (B, N)."""
         theta = np.where(self.revolute, self.theta0 + q, self.theta0)
         d = np.where(self.revolute, self.d0, self.d0 + q)
         ct, st = np.cos(theta), np.sin(theta)
         ca, sa = np.cos(self.alpha), np.sin(self.alpha)
-        # ^{i-1}P_i = [a, -sa d, ca d], (B, N, 3)
+        R = np.empty(q.shape + (3, 3))
+        R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = ct, -st, 0.0
+        R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = st * ca, ct * ca, -sa
+        R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = st * sa, ct * sa, ca
         P = np.stack([np.broadcast_to(self.a, d.shape), -sa * d, ca * d], axis=-1)
+        return R, P
+
+    def _rnea(self, q, qd, qdd, g) -> np.ndarray:
+        B, n = q.shape
+        R, P = self._steps(q)
+        com_x, P_x = self._skews
         w = np.zeros((B, 3))
         wd = np.zeros((B, 3))
         vd = np.tile(-np.asarray(g, dtype=float), (B, 1))
         forces, torques = [], []
         for i in range(n):
-            k = consts[i]
-            c, s, Pi = ct[:, i], st[:, i], P[:, i]
-            # R^T x = Rz(theta)^T Rx(alpha)^T x
-            vd = _rz_t(_cross(wd, Pi) + _cross(w, _cross(w, Pi)) + vd, c, s, k["Rx"])
-            w_in, wd_in = _rz_t(w, c, s, k["Rx"]), _rz_t(wd, c, s, k["Rx"])
+            Ri, Pi = R[:, i], P[:, i]
+            # vd_{i+1} = R^T (wd x P + w x (w x P) + vd), with w x (w x P) = w (w.P) - P (w.w)
+            wdP = wd @ P_x[i] if self.revolute[i] else _cross(wd, Pi)
+            wP = np.einsum("bi,bi->b", w, Pi)[:, None]
+            ww = np.einsum("bi,bi->b", w, w)[:, None]
+            vd = _rt(Ri, wdP + w * wP - Pi * ww + vd)
+            w_in, wd_in = _rt(Ri, w), _rt(Ri, wd)
+            w, wd = w_in, wd_in
             if self.revolute[i]:
-                w, wd = w_in, wd_in
+                w = w_in.copy()
                 w[:, 2] += qd[:, i]
                 wd[:, 0] += w_in[:, 1] * qd[:, i]
                 wd[:, 1] -= w_in[:, 0] * qd[:, i]
                 wd[:, 2] += qdd[:, i]
             else:
-                w, wd = w_in, wd_in
                 vd[:, 0] += 2 * w[:, 1] * qd[:, i]
                 vd[:, 1] -= 2 * w[:, 0] * qd[:, i]
                 vd[:, 2] += qdd[:, i]
-            # vd_C = wd x p + w x (w x p) + vd, with w x (w x p) = w (w.p) - p (w.w)
             pc = self.com[i]
-            wp = w @ pc
-            ww = np.einsum("bi,bi->b", w, w)
-            vdc = wd @ k["com_x"] + w * wp[:, None] - pc * ww[:, None] + vd
+            vdc = wd @ com_x[i] + w * (w @ pc)[:, None] - pc * np.einsum("bi,bi->b", w, w)[:, None] + vd
+            Iw = w @ self.inertia[i].T
             forces.append(self.mass[i] * vdc)
-            torques.append(wd @ k["IT"] + _cross(w, w @ k["IT"]))
+            torques.append(wd @ self.inertia[i].T + _cross(w, Iw))
         tau = np.empty((B, n))
-        f = np.zeros((B, 3))
-        nt = np.zeros((B, 3))
+        f = nt = None
         for i in range(n - 1, -1, -1):
-            k = consts[i]
-            if i + 1 < n:
-                c, s, Rx = ct[:, i + 1], st[:, i + 1], consts[i + 1]["RxT"]
-                Rf = _rz(f, c, s, Rx)  # ^iR_{i+1} f_{i+1}
-                nt = torques[i] + _rz(nt, c, s, Rx) - forces[i] @ k["com_x"] + _cross(P[:, i + 1], Rf)
-                f = Rf + forces[i]
+            pc_x = -(forces[i] @ com_x[i])  # p_C x F
+            if f is None:
+                f, nt = forces[i], torques[i] + pc_x
             else:
-                f = forces[i]
-                nt = torques[i] - forces[i] @ k["com_x"]
+                Rn = R[:, i + 1]  # ^iR_{i+1}
+                Rf = _r(Rn, f)
+                PxRf = -(Rf @ P_x[i + 1]) if self.revolute[i + 1] else _cross(P[:, i + 1], Rf)
+                nt = torques[i] + _r(Rn, nt) + pc_x + PxRf
+                f = Rf + forces[i]
             tau[:, i] = nt[:, 2] if self.revolute[i] else f[:, 2]
         return tau
 
@@ -154,23 +159,14 @@ def _skew(c: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
 
 
-def _rz_t(v: np.ndarray, c: np.ndarray, s: np.ndarray, Rx: np.ndarray) -> np.ndarray:
-    """Rz(theta)^T Rx(alpha)^T v for row vectors v (B, 3); c, s = cos, sin theta (B,)."""
-    u = v @ Rx
-    out = np.empty_like(u)
-    out[:, 0] = c * u[:, 0] + s * u[:, 1]
-    out[:, 1] = c * u[:, 1] - s * u[:, 0]
-    out[:, 2] = u[:, 2]
-    return out
+def _rt(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Batched R^T v for R (B, 3, 3) and row vectors v (B, 3)."""
+    return np.einsum("bji,bj->bi", R, v)
 
 
-def _rz(v: np.ndarray, c: np.ndarray, s: np.ndarray, RxT: np.ndarray) -> np.ndarray:
-    """Rx(alpha) Rz(theta) v for row vectors v (B, 3)."""
-    u = np.empty_like(v)
-    u[:, 0] = c * v[:, 0] - s * v[:, 1]
-    u[:, 1] = s * v[:, 0] + c * v[:, 1]
-    u[:, 2] = v[:, 2]
-    return u @ RxT
+def _r(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Batched R v for R (B, 3, 3) and row vectors v (B, 3)."""
+    return np.einsum("bij,bj->bi", R, v)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

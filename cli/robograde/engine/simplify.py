@@ -28,6 +28,9 @@ __all__ = ["equal_parts", "is_zero", "normal_parts", "tidy", "tidy_matrix", "tri
 
 _TRIG_REWRITES = (sp.tan, sp.cot, sp.sec, sp.csc)
 
+#: Entries with more operations than this are kept as they are by :func:`tidy`.
+MAX_TIDY_OPS = 20_000
+
 
 _PLACEHOLDERS: dict[sp.Expr, tuple[sp.Dummy, sp.Dummy]] = {}
 
@@ -159,6 +162,8 @@ def tidy(expr: sp.Expr, budget: float | None = 5.0, rates: tuple = ()) -> sp.Exp
     if expr.is_Atom:
         return expr
     best, best_cost = expr, _cost(expr)
+    if best_cost[0] > MAX_TIDY_OPS:
+        return expr  # far too large to expand within any budget: keep the exact form
     try:
         with time_budget(budget, "simplification"):
             normal = trig_normal_form(expr)
