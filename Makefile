@@ -12,9 +12,22 @@ $(STAMP): setup.cfg pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-## demo: install, then solve every bundled problem and check the bundled solutions
+SEED := seed-q1-one-link seed-q2-pr seed-q3-pr-cartesian
+PUMA_POSE := --at theta1=0 --at theta2=-90deg --at theta3=90deg --at theta4=0 --at theta5=0 --at theta6=0
+
+## demo: install, then solve the bundled problems, check the seed's solutions, grade the corpus
 demo: $(STAMP)
-	$(BIN)/python -m robograde demo problems solutions
+	@for p in $(SEED) craig-6.7-planar-rr; do \
+	  echo "=== robograde solve problems/$$p.yaml"; $(BIN)/robograde solve problems/$$p.yaml || exit $$?; echo; done
+	@echo "=== robograde solve problems/puma560.yaml -q M -q G (numeric path, ready pose)"
+	@$(BIN)/robograde solve problems/puma560.yaml -q M -q G $(PUMA_POSE) || exit $$?
+	@for p in $(SEED); do \
+	  echo; echo "=== robograde check problems/$$p.yaml solutions/$$p.yaml"; \
+	  $(BIN)/robograde check problems/$$p.yaml solutions/$$p.yaml; s=$$?; [ $$s -le 1 ] || exit $$s; done
+	@for d in solutions/*/; do p=$$(basename $$d); \
+	  echo; echo "=== robograde grade problems/$$p.yaml --submissions $$d --out out/demo/$$p"; \
+	  $(BIN)/robograde grade problems/$$p.yaml --submissions $$d --out out/demo/$$p --cache out/demo/cache || exit $$?; done
+	@echo; cat out/demo/craig-6.7-planar-rr/summary.md
 
 ## test: the default test suite (slow tests excluded)
 test: $(STAMP)

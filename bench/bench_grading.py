@@ -25,13 +25,14 @@ def _correct_answers(problem: ProblemSpec, qids) -> dict:
     return out
 
 
-def _throughput(problem, answers, n, symbolic_budget):
+def _throughput(problem, answers, n, symbolic_budget, distinct=False):
+    """Submissions per second; ``distinct`` forgets parsed entries between submissions (no two alike)."""
     ref = ProblemReference(problem)
-    resolver = NameResolver(problem)
     data = {"problem": problem.id, "answers": answers}
-    grade_submission(parse_submission(data, problem, digest="warm", resolver=resolver), ref, symbolic_budget=symbolic_budget)
+    grade_submission(parse_submission(data, problem, digest="warm", resolver=ref.resolver), ref, symbolic_budget=symbolic_budget)
     start = time.perf_counter()
     for i in range(n):
+        resolver = NameResolver(problem) if distinct else ref.resolver
         sub = parse_submission(data, problem, digest=f"student-{i}", resolver=resolver)
         result = grade_submission(sub, ref, symbolic_budget=symbolic_budget)
     elapsed = time.perf_counter() - start
@@ -58,11 +59,13 @@ def run(quick: bool) -> None:
     craig_mvg = _correct_answers(craig, ["M", "V", "G"])
     n = 200 if quick else 1000
     rate, per = _throughput(_only(craig, ["M", "V", "G"]), craig_mvg, n, None)
-    print(f"  Craig 6.7 M, V, G, numeric only:          {rate:8.0f} submissions/s ({per * 1e3:.2f} ms each)")
+    print(f"  Craig 6.7 M, V, G, numeric, class-like:   {rate:8.0f} submissions/s ({per * 1e3:.2f} ms each; repeated entries parsed once)")
+    rate_d, per_d = _throughput(_only(craig, ["M", "V", "G"]), craig_mvg, max(50, n // 4), None, distinct=True)
+    print(f"  Craig 6.7 M, V, G, numeric, all distinct: {rate_d:8.0f} submissions/s ({per_d * 1e3:.2f} ms each; every entry parsed)")
     rate_s, per_s = _throughput(_only(craig, ["M", "V", "G"]), craig_mvg, max(20, n // 10), 1.0)
     print(f"  Craig 6.7 M, V, G, with symbolic proof:   {rate_s:8.0f} submissions/s ({per_s * 1e3:.2f} ms each)")
     base = _sympy_baseline(craig, craig_mvg, max(5, n // 100))
-    print(f"  sympify + lambdify baseline:              {base:8.0f} submissions/s  (numeric path is {rate / base:.0f}x faster)")
+    print(f"  sympify + lambdify baseline:              {base:8.0f} submissions/s  (all distinct: {rate_d / base:.0f}x faster)")
     puma = ProblemSpec.from_file(ROOT / "problems" / "puma560.yaml")
     puma_m = _correct_answers(puma, ["M"])
     size = sum(len(t) for row in puma_m["M"] for t in row)

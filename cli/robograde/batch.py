@@ -214,7 +214,7 @@ def grade_student(
     for f in files:
         try:
             with time_budget(time_limit, "reading the submission"):
-                for sub in read_submissions(f, problems):
+                for sub in read_submissions(f, problems, resolvers={pid: r.resolver for pid, r in references.items()}):
                     found.setdefault(sub.problem_id, []).append(sub)
         except (SubmissionError, ResourceLimitError, MemoryError, RecursionError) as exc:
             record["errors"].append({"file": os.path.basename(f), "kind": _kind(exc), "reason": _reason(exc)})

@@ -11,6 +11,7 @@ import contextlib
 import functools
 import os
 import sys
+from pathlib import Path
 
 import click
 
@@ -168,23 +169,29 @@ def _progress(total: int):
 @click.option("--gradescope", type=click.Path(dir_okay=False), help="Also write Gradescope's results.json here (one student).")
 @click.option("--fail-under", "fail_under", metavar="SCORE", help="Exit 1 if a student's total is below SCORE (points, or N%).")
 @click.option("--shard", metavar="K/N", help="Grade only the K-th of N deterministic shares of the students.")
+@click.option("--student", metavar="ID", help="The submissions folder is this one student's work (e.g. their repository).")
 @click.option("--fresh", is_flag=True, help="Regrade everything instead of resuming.")
 @click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None, help="Reference cache folder [default: ~/.cache/robograde].")
 @click.option("--time-limit", type=float, default=60.0, show_default=True, help="Seconds per submission.")
 @click.option("--memory-mb", type=int, default=4096, show_default=True, help="Memory limit per worker process.")
 @reports_errors
-def grade_command(problems, submissions, out, jobs, junit, gradescope, fail_under, shard, fresh, cache_dir, time_limit, memory_mb):
+def grade_command(problems, submissions, out, jobs, junit, gradescope, fail_under, shard, student, fresh, cache_dir, time_limit, memory_mb):
     """Grade a class: every student in --submissions against every PROBLEM (files or folders).
 
     Exit 0 when the run completed (even with wrong answers), 1 when --fail-under
     is given and some student is below it, 2 on unusable input.
     """
     threshold = _fail_under(fail_under)
-    run, records, layout = grade_and_report(
-        problems, submissions, out, shard=_shard(shard), junit=junit, gradescope=gradescope,
-        progress_factory=None if _quiet_progress() else _progress,
-        jobs=jobs, fresh=fresh, cache_dir=cache_dir or _default_cache(), time_limit=time_limit, memory_mb=memory_mb,
-    )
+    try:
+        run, records, layout = grade_and_report(
+            problems, submissions, out, shard=_shard(shard), student=student, junit=junit, gradescope=gradescope,
+            progress_factory=None if _quiet_progress() else _progress,
+            jobs=jobs, fresh=fresh, cache_dir=cache_dir or _default_cache(), time_limit=time_limit, memory_mb=memory_mb,
+        )
+    except KeyboardInterrupt:
+        kept = len(list((Path(out) / "records").glob("*.json")))
+        click.echo(f"interrupted: {kept} graded students are kept in {out}; run the same command again to finish", err=True)
+        sys.exit(130)
     unusable = sum(1 for r in records if r["errors"])
     click.echo(
         f"graded {run.graded} students, reused {run.reused} from the previous run, {unusable} with unusable files, "

@@ -29,7 +29,7 @@ from .engine.chain import frame_pose, tmatvec
 from .engine.simplify import equal_parts, normal_parts, tidy, trig_normal_form
 from .errors import FormulaError, ResourceLimitError
 from .limits import time_budget
-from .parse import Answer
+from .parse import Answer, NameResolver
 from .spec import ProblemSpec, Question
 
 __all__ = ["MISTAKES", "EntryVerdict", "Mistake", "Verdict", "QuestionReference", "ProblemReference", "compare"]
@@ -124,6 +124,7 @@ class ProblemReference:
     def __init__(self, problem: ProblemSpec, samples: int = SAMPLES, exact: dict | None = None):
         self.problem = problem
         self.exact = dict(exact or {})  # precomputed reference matrices by question id (e.g. from a cache)
+        self.resolver = NameResolver(problem)  # shared by every submission, with its memo of parsed entries
         self.robot = problem.robot
         self.samples = samples
         self.symbols = self.robot.symbols()
@@ -135,23 +136,26 @@ class ProblemReference:
             self._questions[qid] = QuestionReference(self, self.problem.question(qid))
         return self._questions[qid]
 
+    @cached_property
+    def ranges(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """(names, lows, highs) of the sample range of every symbol: parameters from their ``sample:``
+        ranges, angles over a full turn, prismatic joints over (0.1, 2), rates of both signs, t in (0.1, 3)."""
+        spans: list[tuple[str, float, float]] = []
+        for p in self.robot.parameters:
+            spans.append((p.name, *p.sample_range()))
+        for j in self.robot.joints:
+            spans.append((j.variable, -np.pi, np.pi) if j.is_revolute else (j.variable, 0.1, 2.0))
+            spans += [(j.qd.name, -2.0, 2.0), (j.qdd.name, -2.0, 2.0)]
+        if "t" in self.symbols:
+            spans.append(("t", 0.1, 3.0))
+        names, lows, highs = zip(*spans)
+        return names, np.array(lows)[:, None], np.array(highs)[:, None]
+
     def draw(self, seed: int, count: int) -> dict[str, np.ndarray]:
         """``count`` random points: every symbol of the problem by name -> array of values."""
-        rng = np.random.default_rng(seed)
-        values: dict[str, np.ndarray] = {}
-        for p in self.robot.parameters:
-            lo, hi = p.sample_range()
-            values[p.name] = rng.uniform(lo, hi, count)
-        for j in self.robot.joints:
-            if j.is_revolute:
-                values[j.variable] = rng.uniform(-np.pi, np.pi, count)
-            else:
-                values[j.variable] = rng.uniform(0.1, 2.0, count)
-            values[j.qd.name] = rng.uniform(-2.0, 2.0, count)
-            values[j.qdd.name] = rng.uniform(-2.0, 2.0, count)
-        if "t" in self.symbols:
-            values["t"] = rng.uniform(0.1, 3.0, count)
-        return values
+        names, lows, highs = self.ranges
+        table = lows + (highs - lows) * np.random.default_rng(seed).random((len(names), count))
+        return dict(zip(names, table))
 
 
 def _lambdify(symbols: dict, order: Sequence[str], matrix: sp.MatrixBase) -> Callable[[dict], np.ndarray]:

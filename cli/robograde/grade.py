@@ -97,10 +97,10 @@ def check_file(
     reference: ProblemReference | None = None,
 ) -> SubmissionResult:
     """Read a submission file and grade its document for ``problem`` (``robograde check``)."""
-    submissions = [s for s in read_submissions(path, {problem.id: problem}) if s.problem_id == problem.id]
+    ref = reference or ProblemReference(problem)
+    submissions = read_submissions(path, {problem.id: problem}, others="skip", resolvers={problem.id: ref.resolver})
     if len(submissions) != 1:
         raise SubmissionError.at(
             str(path), ("problem",), f"expected one submission for {problem.id!r}, found {len(submissions)}"
         )
-    ref = reference or ProblemReference(problem)
     return grade_submission(submissions[0], ref, symbolic_budget=symbolic_budget, reveal=reveal)

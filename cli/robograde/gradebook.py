@@ -199,14 +199,22 @@ def grade_and_report(
     out: str,
     *,
     shard: tuple[int, int] | None = None,
+    student: str | None = None,
     junit: str | None = None,
     gradescope: str | None = None,
     progress_factory=None,
     **options,
 ) -> tuple[ClassRun, list[dict], Layout]:
-    """``robograde grade``: grade the class, then write every output. ``options`` go to grade_class."""
+    """``robograde grade``: grade the class, then write every output. ``options`` go to grade_class.
+
+    With ``student``, the submissions folder is that one student's work (a student's own repository).
+    """
     problems = load_problems(problem_paths)
-    students = select_shard(discover_students(submissions), shard)
+    if student is not None:
+        files = tuple(sorted(str(f) for f in Path(submissions).rglob("*") if f.suffix in (".yaml", ".yml") and f.is_file()))
+        students = [(student, files)]
+    else:
+        students = select_shard(discover_students(submissions), shard)
     if gradescope and len(students) != 1:
         raise SubmissionError.at(submissions, (), f"--gradescope grades one student's run; found {len(students)} students")
     layout = layout_of(problems)

@@ -42,6 +42,7 @@ _GREEK = {
 _DOT, _DDOT = "\u0307", "\u0308"
 _SUBMISSION_KEYS = frozenset({"problem", "student", "answers", "notes"})
 _LIMITS = Limits()
+_MEMO_SIZE = 50_000
 
 
 class NameResolver:
@@ -62,6 +63,7 @@ class NameResolver:
         self._joint_names = {n for j in robot.joints for n in (j.variable, j.qd.name, j.qdd.name)}
         revolute = {j.index: j.variable for j in robot.joints if j.is_revolute}
         self._shorthand = revolute if len(robot.joints) <= 9 else {}
+        self._memo: dict[str, tuple] = {}
         self._lower = {}
         for name in self.symbols:
             self._lower.setdefault(name.lower(), []).append(name)
@@ -126,6 +128,28 @@ class NameResolver:
         raise FormulaError(
             f"{name!r} is not a symbol of this problem{suggestion} (symbols: {', '.join(known)})"
         )
+
+    def parse(self, text: str, case_hits: set) -> Formula:
+        """Parse one entry against this problem's names, remembering the outcome for identical text.
+
+        A class writes the same entries again and again ("0", "m1 + m2"); the
+        memo makes each distinct text cost one parse.
+        """
+        memo = self._memo.get(text)
+        if memo is None:
+            hits: set = set()
+            try:
+                memo = (parse_formula(text, resolve=lambda name: self(name, hits), limits=_LIMITS), frozenset(hits))
+            except FormulaError as exc:
+                memo = (exc, frozenset(hits))
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.clear()
+            self._memo[text] = memo
+        result, hits = memo
+        case_hits.update(hits)
+        if isinstance(result, FormulaError):
+            raise FormulaError(result.message, column=result.column)
+        return result
 
     def lookup(self, name: str) -> str | Formula | None:
         """The exact meaning of ``name``, without case correction; None if unknown."""
@@ -192,7 +216,7 @@ def _read_answer(qid: str, value: Any, resolver: NameResolver) -> Answer:
 
     def entry(v: Any, where: str) -> Formula:
         try:
-            return parse_formula(_entry_text(v), resolve=resolve, limits=_LIMITS)
+            return resolver.parse(_entry_text(v), hits)
         except FormulaError as exc:
             raise FormulaError(f"answers.{qid}{where}: {exc}") from None
 
@@ -270,10 +294,19 @@ def parse_submission(
     return Submission(pid, None if student is None else str(student), tuple(parsed), source, digest, extra)
 
 
-def read_submissions(path: str | os.PathLike, problems: dict[str, ProblemSpec], limits: YamlLimits = YamlLimits()) -> list[Submission]:
+def read_submissions(
+    path: str | os.PathLike,
+    problems: dict[str, ProblemSpec],
+    limits: YamlLimits = YamlLimits(),
+    *,
+    others: str = "refuse",
+    resolvers: dict[str, NameResolver] | None = None,
+) -> list[Submission]:
     """Every submission document in a file, each matched to its problem by id.
 
-    With a single problem, a document without ``problem:`` is taken to be for it.
+    With a single problem, a document without ``problem:`` is taken to be for
+    it. A document for a problem not in ``problems`` is refused, or skipped
+    with ``others="skip"`` (a student's file holding several problems).
     """
     source = os.fspath(path)
     text = read_text(source, error=SubmissionError, max_bytes=limits.max_bytes)
@@ -288,9 +321,12 @@ def read_submissions(path: str | os.PathLike, problems: dict[str, ProblemSpec], 
             problem = next(iter(problems.values()))
         elif pid in problems:
             problem = problems[pid]
+        elif others == "skip" and isinstance(pid, str):
+            continue
         else:
             known = ", ".join(sorted(problems))
             raise SubmissionError.at(doc_source, ("problem",), f"unknown problem {pid!r}; expected one of: {known}")
         digest = hashlib.sha256(repr(doc).encode()).hexdigest()
-        out.append(parse_submission(doc, problem, source=doc_source, digest=digest))
+        resolver = (resolvers or {}).get(problem.id)
+        out.append(parse_submission(doc, problem, source=doc_source, digest=digest, resolver=resolver))
     return out

@@ -113,7 +113,7 @@ def _needed(robot, ask: str) -> set:
 
 def _numeric_answer(nrobot, robot, ask: str, values) -> sp.ImmutableMatrix:
     q = np.array([[float(values[s]) for s in robot.q]])
-    qd = np.array([[float(values[s]) for s in robot.qd]])
+    qd = np.array([[float(values.get(s, 0)) for s in robot.qd]])  # M and G do not depend on qd
     if ask == "joint_torques":
         qdd = np.array([[float(values[s]) for s in robot.qdd]])
         result = nrobot.tau(q, qd, qdd)[0].reshape(-1, 1)
