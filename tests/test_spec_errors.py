@@ -592,7 +592,9 @@ def test_classic_billion_laughs_used_in_a_value_is_refused_quickly():
 
 def test_nesting_too_deep():
     text = dump(one_link()) + "notes: " + "[" * 100 + "]" * 100 + "\n"
-    assert_fails(text, "<top level>", "YAML nested more than 64 levels deep")
+    # refused by our depth limit, or by libyaml's own nesting limit where the parser has one
+    error = assert_fails(text, "<top level>", "nest")
+    assert "64 levels" in str(error) or "maximum nesting depth" in str(error)
     assert_fails(
         dump(one_link()) + "notes: [[[[[]]]]]\n", "<top level>", "YAML nested more than 4 levels deep",
         limits=YamlLimits(max_depth=4),
@@ -601,7 +603,9 @@ def test_nesting_too_deep():
 
 def test_nesting_beyond_python_recursion():
     text = "notes: " + "[" * 5000 + "]" * 5000 + "\n"
-    assert_fails(text, "<top level>", "YAML nested more than 64 levels deep")
+    # refused by our depth limit, or by libyaml's own nesting limit where the parser has one
+    error = assert_fails(text, "<top level>", "nest")
+    assert "64 levels" in str(error) or "maximum nesting depth" in str(error)
     with pytest.raises(SpecError):  # even with the depth limit lifted: a clean error, never a RecursionError
         build(text, limits=YamlLimits(max_depth=10**6))
 

@@ -577,7 +577,7 @@ def _fmt(x: float) -> str:
 def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) -> list[str]:
     out: list[str] = []
     if status == "correct":
-        return ["Correct."]
+        return ["Correct."]  # notes (a row read as a column) were added by the caller
     wrong = [e for e in entries if e.verdict != "correct"]
     single = qref.shape == (1, 1)
     for e in wrong[:12]:
@@ -585,7 +585,7 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
         if e.verdict == "invalid":
             out.append(f"{where}could not be compared (undefined at most sample points).")
             continue
-        sentence = " ".join(MISTAKES[c] for c in e.mistakes) or "not equal to the correct value."
+        sentence = " ".join(_entry_sentence(c, e, qref, reveal) for c in e.mistakes) or "not equal to the correct value."
         if e.counterexample:
             point = ", ".join(f"{n}={_fmt(v)}" for n, v in e.counterexample)
             detail = f" For example at {point} it gives {_fmt(e.got)}"

@@ -18,6 +18,7 @@ __all__ = [
     "SpecError",
     "Complaint",
     "SubmissionError",
+    "EngineError",
     "ResourceLimitError",
     "format_path",
 ]
@@ -104,6 +105,10 @@ class SpecError(_LocatedError):
 
 class SubmissionError(_LocatedError):
     """A submission file cannot be used at all (not YAML, wrong top-level shape...)."""
+
+
+class EngineError(RobogradeError):
+    """A question asks for a quantity that is undefined for this robot (e.g. a singular Jacobian)."""
 
 
 class ResourceLimitError(RobogradeError):

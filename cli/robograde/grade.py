@@ -99,6 +99,8 @@ def check_file(
     """Read a submission file and grade its document for ``problem`` (``robograde check``)."""
     ref = reference or ProblemReference(problem)
     submissions = read_submissions(path, {problem.id: problem}, others="skip", resolvers={problem.id: ref.resolver})
+    if not submissions:
+        read_submissions(path, {problem.id: problem})  # raises the error naming the problem the file is for
     if len(submissions) != 1:
         raise SubmissionError.at(
             str(path), ("problem",), f"expected one submission for {problem.id!r}, found {len(submissions)}"

@@ -222,7 +222,10 @@ def result_text(result, *, color: bool = False) -> str:
             for m in v.mistakes:
                 if m.message not in v.feedback and not any(m.message in f for f in v.feedback):
                     lines.append(f"    [{m.code}] {m.message}")
-        elif v.mistakes:
+        else:
+            for text in v.feedback:
+                if text != "Correct.":
+                    lines.append(f"    note: {text}")
             for m in v.mistakes:
                 lines.append(f"    note [{m.code}] {m.message}")
     for note in result.notes:
@@ -271,14 +274,18 @@ def template_yaml(problem: ProblemSpec) -> str:
     ]
     revolute = [j for j in robot.joints if j.is_revolute]
     if revolute:
-        lines.append(f"# Shorthand: c{revolute[0].index} = cos({revolute[0].variable}), s{revolute[0].index} = sin(...),"
-                     " c12 = cos(theta1 + theta2) for revolute joints")
+        first = revolute[0]
+        text = f"# Shorthand: c{first.index} = cos({first.variable}), s{first.index} = sin({first.variable})"
+        if len(revolute) > 1:
+            a, b = revolute[0], revolute[1]
+            text += f", c{a.index}{b.index} = cos({a.variable} + {b.variable})"
+        lines.append(text)
     if problem.aliases:
         lines.append("# Also accepted: " + ", ".join(f"{a} for {t}" for a, t in problem.aliases))
     lines += [f"problem: {problem.id}", "student: your-id", "answers:"]
     for q in problem.questions:
         rows, cols = expected_shape(robot, q)
-        lines.append(f"  # {q.id}: {describe(q)} ({rows}x{cols}, {q.points:g} points)")
+        lines.append(f"  # {q.id}: {describe(q)} ({rows}x{cols}, {q.points:g} point{'' if q.points == 1 else 's'})")
         if cols == 1:
             body = "[" + ", ".join(["~"] * rows) + "]"
         else:

@@ -566,7 +566,7 @@ class _Builder:
                 hint = _nearest(str(ask), ASKS)
                 self.fail(
                     [*path, "ask"],
-                    f"expected one of {', '.join(ASKS)}{f'; did you mean {hint!r}' if hint else ''}, got {_show(ask)}",
+                    f"{f'did you mean {hint!r}? ' if hint else ''}expected one of {', '.join(ASKS)}, got {_show(ask)}",
                 )
                 continue
             required, optional = ASKS[ask]
@@ -634,8 +634,11 @@ class _Builder:
                 if path[0] != "joints" or path[1] != k:
                     self.fail(path, f"the joint variable {variable!r} may appear only in joint {k + 1}'s DH row")
         params: dict[str, Parameter] = {}
+        massive = {n for n, uses in self.name_uses.items() if any(p[0] == "links" and p[2] in ("mass", "inertia") for p in uses)}
         for name in sorted(names - set(variables) - {"t"}):
-            info = declared.get(name, {"positive": False, "sample": None, "description": ""})
+            # an undeclared mass or moment of inertia is still sampled positive
+            default_sample = (0.5, 2.0) if name in massive else None
+            info = declared.get(name, {"positive": False, "sample": default_sample, "description": ""})
             symbol = sp.Symbol(name, positive=True) if info["positive"] else sp.Symbol(name, real=True)
             params[name] = Parameter(name, symbol, info["positive"], info["sample"], info["description"])
         if self.complaints:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from ..errors import EngineError
 from ..spec import ProblemSpec, Question, Robot
 from .cartesian import cartesian_dynamics
 from .jacobian import jacobian, jacobian_derivative
@@ -68,7 +69,10 @@ def _raw(robot: Robot, question: Question) -> sp.ImmutableMatrix:
 
 def reference(robot: Robot, question: Question) -> sp.ImmutableMatrix:
     """The exact (unsimplified) answer to ``question``; trajectories substituted."""
-    result = _raw(robot, question)
+    try:
+        result = _raw(robot, question)
+    except EngineError as exc:
+        raise EngineError(f"question {question.id} ({question.ask}): {exc}") from None
     if robot.trajectory:
         result = result.xreplace(robot.trajectory_substitution())
     return sp.ImmutableMatrix(result)

@@ -16,6 +16,7 @@ from typing import Sequence
 
 import sympy as sp
 
+from ..errors import EngineError
 from ..spec import Robot
 from .jacobian import jacobian, jacobian_derivative
 
@@ -25,11 +26,17 @@ __all__ = ["cartesian_dynamics", "generalized_inverse"]
 def generalized_inverse(J: sp.MatrixBase) -> sp.Matrix:
     """J^-1 for a square J, otherwise the Moore-Penrose pseudo-inverse of a full-rank J."""
     rows, cols = J.shape
-    if rows == cols:
-        return J.inv()
-    if rows > cols:
-        return (J.T * J).inv() * J.T
-    return J.T * (J * J.T).inv()
+    try:
+        if rows == cols:
+            return J.inv()
+        if rows > cols:
+            return (J.T * J).inv() * J.T
+        return J.T * (J * J.T).inv()
+    except sp.matrices.exceptions.NonInvertibleMatrixError:
+        raise EngineError(
+            f"the {rows}x{cols} Jacobian does not have full rank in any configuration, so the Cartesian "
+            "quantities are undefined; choose other rows"
+        ) from None
 
 
 def cartesian_dynamics(
