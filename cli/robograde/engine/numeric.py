@@ -8,14 +8,15 @@ evaluate, batched over any number of samples (leading axis):
     M(q), V(q, qd), G(q)                      NumericRobot.dynamics
 
 with the same recursion as :mod:`.newton_euler` (Craig eqs. 6.45-6.53),
-vectorised over the batch. M is obtained by running the recursion for the
-N unit accelerations at once, stacked into the batch.
+on floats for one sample and vectorised over the samples of a batch. M is
+obtained by running the recursion for the N unit accelerations at once,
+stacked into the batch.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from functools import cached_property
 from typing import Mapping
 
 import numpy as np
@@ -39,107 +40,114 @@ def _number(expr, values: Mapping[sp.Symbol, float], what: str) -> float:
     return float(value)
 
 
+def _cross(a, b):
+    """a x b for 3-tuples of components (floats, or arrays of samples)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _add3(a, b, c):
+    return (a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2])
+
+
+def _rot(R, v):
+    """R v."""
+    r0, r1, r2 = R
+    return (
+        r0[0] * v[0] + r0[1] * v[1] + r0[2] * v[2],
+        r1[0] * v[0] + r1[1] * v[1] + r1[2] * v[2],
+        r2[0] * v[0] + r2[1] * v[1] + r2[2] * v[2],
+    )
+
+
+def _rot_t(R, v):
+    """R^T v."""
+    r0, r1, r2 = R
+    return (
+        r0[0] * v[0] + r1[0] * v[1] + r2[0] * v[2],
+        r0[1] * v[0] + r1[1] * v[1] + r2[1] * v[2],
+        r0[2] * v[0] + r1[2] * v[1] + r2[2] * v[2],
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class NumericRobot:
     """A robot in body form with every constant a float (see :mod:`.chain`).
 
     Link i's Craig step has fixed twist ``alpha[i]`` and length ``a[i]``; its
     joint adds ``q`` to ``theta0[i]`` (revolute) or ``d0[i]`` (prismatic).
+    The recursion works on 3-tuples of components, so the same code runs on
+    floats (one sample: plain Python arithmetic, no numpy overhead) and on
+    arrays (a batch: each component an array of samples).
     """
 
-    revolute: np.ndarray  # (N,) bool
-    alpha: np.ndarray  # (N,)
-    a: np.ndarray  # (N,)
-    theta0: np.ndarray  # (N,)
-    d0: np.ndarray  # (N,)
-    mass: np.ndarray  # (N,)
-    com: np.ndarray  # (N, 3)
-    inertia: np.ndarray  # (N, 3, 3)
-    gravity: np.ndarray  # (3,)
+    revolute: tuple[bool, ...]
+    alpha: tuple[float, ...]
+    a: tuple[float, ...]
+    theta0: tuple[float, ...]
+    d0: tuple[float, ...]
+    mass: tuple[float, ...]
+    com: tuple[tuple[float, float, float], ...]
+    inertia: tuple[tuple[tuple[float, ...], ...], ...]
+    gravity: tuple[float, float, float]
 
     @property
     def n(self) -> int:
         return len(self.revolute)
 
-    @cached_property
-    def _skews(self) -> tuple[np.ndarray, np.ndarray]:
-        """[p]x of each centre of mass, and [P]x of each ^{i-1}P_i where it is constant (revolute joints).
-
-        With row vectors, v x c = v @ [c]x.
-        """
-        com = np.array([_skew(c) for c in self.com])
-        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
-        P = np.stack([self.a, -sa * self.d0, ca * self.d0], axis=-1)
-        return com, np.array([_skew(p) for p in P])
-
     def tau(self, q, qd, qdd, gravity: bool = True) -> np.ndarray:
-        """Joint torques/forces, shape (B, N), for q, qd, qdd of shape (B, N) or (N,)."""
-        q, qd, qdd = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qd, qdd))
-        q, qd, qdd = np.broadcast_arrays(q, qd, qdd)
-        return self._rnea(q, qd, qdd, self.gravity if gravity else np.zeros(3))
+        """Joint torques/forces for q, qd, qdd of shape (N,) (one sample) or (B, N); returns (B, N)."""
+        q, qd, qdd = np.broadcast_arrays(*(np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qd, qdd)))
+        g = self.gravity if gravity else (0.0, 0.0, 0.0)
+        if q.shape[0] == 1:
+            return np.array([self._rnea(q[0].tolist(), qd[0].tolist(), qdd[0].tolist(), g, math.cos, math.sin)])
+        return np.stack(self._rnea(list(q.T), list(qd.T), list(qdd.T), g, np.cos, np.sin), axis=-1)
 
-    def _steps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """^{i-1}R_i (B, N, 3, 3) and ^{i-1}P_i (B, N, 3) at joint positions q (B, N)."""
-        theta = np.where(self.revolute, self.theta0 + q, self.theta0)
-        d = np.where(self.revolute, self.d0, self.d0 + q)
-        ct, st = np.cos(theta), np.sin(theta)
-        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
-        R = np.empty(q.shape + (3, 3))
-        R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = ct, -st, 0.0
-        R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = st * ca, ct * ca, -sa
-        R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = st * sa, ct * sa, ca
-        P = np.stack([np.broadcast_to(self.a, d.shape), -sa * d, ca * d], axis=-1)
-        return R, P
-
-    def _rnea(self, q, qd, qdd, g) -> np.ndarray:
-        B, n = q.shape
-        R, P = self._steps(q)
-        com_x, P_x = self._skews
-        w = np.zeros((B, 3))
-        wd = np.zeros((B, 3))
-        vd = np.tile(-np.asarray(g, dtype=float), (B, 1))
-        forces, torques = [], []
+    def _rnea(self, q, qd, qdd, g, cos, sin) -> list:
+        """Craig eqs. 6.45-6.53 with ^0vd_0 = -g; q, qd, qdd are per-joint components."""
+        n = self.n
+        zero = 0.0 * q[0]
+        w = wd = (zero, zero, zero)
+        vd = (zero - g[0], zero - g[1], zero - g[2])
+        steps, forces, torques = [], [], []
         for i in range(n):
-            Ri, Pi = R[:, i], P[:, i]
-            # vd_{i+1} = R^T (wd x P + w x (w x P) + vd), with w x (w x P) = w (w.P) - P (w.w)
-            wdP = wd @ P_x[i] if self.revolute[i] else _cross(wd, Pi)
-            wP = np.einsum("bi,bi->b", w, Pi)[:, None]
-            ww = np.einsum("bi,bi->b", w, w)[:, None]
-            vd = _rt(Ri, wdP + w * wP - Pi * ww + vd)
-            w_in, wd_in = _rt(Ri, w), _rt(Ri, wd)
-            w, wd = w_in, wd_in
+            theta, d = (self.theta0[i] + q[i], self.d0[i]) if self.revolute[i] else (self.theta0[i], self.d0[i] + q[i])
+            ct, st = cos(theta), sin(theta)
+            ca, sa = math.cos(self.alpha[i]), math.sin(self.alpha[i])
+            R = ((ct, -st, 0.0), (st * ca, ct * ca, -sa), (st * sa, ct * sa, ca))  # ^{i}R_{i+1}
+            P = (self.a[i], -sa * d, ca * d)  # ^{i}P_{i+1}
+            steps.append((R, P))
+            vd = _rot_t(R, _add3(_cross(wd, P), _cross(w, _cross(w, P)), vd))
+            w_in, wd_in = _rot_t(R, w), _rot_t(R, wd)
             if self.revolute[i]:
-                w = w_in.copy()
-                w[:, 2] += qd[:, i]
-                wd[:, 0] += w_in[:, 1] * qd[:, i]
-                wd[:, 1] -= w_in[:, 0] * qd[:, i]
-                wd[:, 2] += qdd[:, i]
+                w = (w_in[0], w_in[1], w_in[2] + qd[i])
+                wd = (wd_in[0] + w_in[1] * qd[i], wd_in[1] - w_in[0] * qd[i], wd_in[2] + qdd[i])
             else:
-                vd[:, 0] += 2 * w[:, 1] * qd[:, i]
-                vd[:, 1] -= 2 * w[:, 0] * qd[:, i]
-                vd[:, 2] += qdd[:, i]
-            pc = self.com[i]
-            vdc = wd @ com_x[i] + w * (w @ pc)[:, None] - pc * np.einsum("bi,bi->b", w, w)[:, None] + vd
-            Iw = w @ self.inertia[i].T
-            forces.append(self.mass[i] * vdc)
-            torques.append(wd @ self.inertia[i].T + _cross(w, Iw))
-        tau = np.empty((B, n))
+                w, wd = w_in, wd_in
+                vd = (vd[0] + 2 * w[1] * qd[i], vd[1] - 2 * w[0] * qd[i], vd[2] + qdd[i])
+            pc, I, m = self.com[i], self.inertia[i], self.mass[i]
+            vdc = _add3(_cross(wd, pc), _cross(w, _cross(w, pc)), vd)
+            forces.append((m * vdc[0], m * vdc[1], m * vdc[2]))
+            torques.append(_add(_rot(I, wd), _cross(w, _rot(I, w))))
+        tau = [zero] * n
         f = nt = None
         for i in range(n - 1, -1, -1):
-            pc_x = -(forces[i] @ com_x[i])  # p_C x F
+            pc_f = _cross(self.com[i], forces[i])
             if f is None:
-                f, nt = forces[i], torques[i] + pc_x
+                f, nt = forces[i], _add(torques[i], pc_f)
             else:
-                Rn = R[:, i + 1]  # ^iR_{i+1}
-                Rf = _r(Rn, f)
-                PxRf = -(Rf @ P_x[i + 1]) if self.revolute[i + 1] else _cross(P[:, i + 1], Rf)
-                nt = torques[i] + _r(Rn, nt) + pc_x + PxRf
-                f = Rf + forces[i]
-            tau[:, i] = nt[:, 2] if self.revolute[i] else f[:, 2]
+                R, P = steps[i + 1]
+                Rf = _rot(R, f)
+                nt = _add(_add3(torques[i], _rot(R, nt), pc_f), _cross(P, Rf))
+                f = _add(Rf, forces[i])
+            tau[i] = nt[2] if self.revolute[i] else f[2]
         return tau
 
     def dynamics(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M (B, N, N), V (B, N), G (B, N)) at q, qd of shape (B, N), in one batched recursion."""
+        """(M (B, N, N), V (B, N), G (B, N)) at q, qd of shape (B, N), in two batched recursions."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         qd = np.broadcast_to(np.atleast_2d(np.asarray(qd, dtype=float)), q.shape)
         B, n = q.shape
@@ -147,35 +155,11 @@ class NumericRobot:
         Q = np.concatenate([np.repeat(q, n, axis=0), q])
         QD = np.concatenate([np.zeros((B * n, n)), qd])
         QDD = np.concatenate([np.tile(np.eye(n), (B, 1)), np.zeros((B, n))])
-        without_gravity = self._rnea(Q, QD, QDD, np.zeros(3))
+        without_gravity = self.tau(Q, QD, QDD, gravity=False)
         M = without_gravity[: B * n].reshape(B, n, n).transpose(0, 2, 1)
         V = without_gravity[B * n :]
-        G = self._rnea(q, np.zeros_like(q), np.zeros_like(q), self.gravity)
+        G = self.tau(q, np.zeros_like(q), np.zeros_like(q))
         return M, V, G
-
-
-def _skew(c: np.ndarray) -> np.ndarray:
-    """[c]x with v @ [c]x = v x c for row vectors v."""
-    return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-
-
-def _rt(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Batched R^T v for R (B, 3, 3) and row vectors v (B, 3)."""
-    return np.einsum("bji,bj->bi", R, v)
-
-
-def _r(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Batched R v for R (B, 3, 3) and row vectors v (B, 3)."""
-    return np.einsum("bij,bj->bi", R, v)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Batched a x b for arrays (B, 3)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
 
 
 def compile_robot(robot: Robot, values: Mapping[str, float] | None = None) -> NumericRobot:
@@ -206,13 +190,13 @@ def compile_robot(robot: Robot, values: Mapping[str, float] | None = None) -> Nu
     ]
     gravity = [_number(c, subs, "gravity") for c in ch.gravity]
     return NumericRobot(
-        revolute=np.array([j.is_revolute for j in robot.joints]),
-        alpha=np.array(alpha),
-        a=np.array(a),
-        theta0=np.array(theta0),
-        d0=np.array(d0),
-        mass=np.array(mass),
-        com=np.array(com),
-        inertia=np.array(inertia),
-        gravity=np.array(gravity),
+        revolute=tuple(j.is_revolute for j in robot.joints),
+        alpha=tuple(alpha),
+        a=tuple(a),
+        theta0=tuple(theta0),
+        d0=tuple(d0),
+        mass=tuple(mass),
+        com=tuple(tuple(c) for c in com),
+        inertia=tuple(tuple(tuple(row) for row in I) for I in inertia),
+        gravity=tuple(gravity),
     )
