@@ -81,12 +81,11 @@ def test_pr_jacobian_is_a_unit_slide_and_a_turn_about_minus_y0(seed_q3):
     assert_identical(jacobian(seed_q3.robot, 0), expected, "0J")
 
 
-@pytest.mark.parametrize("name", SYMBOLIC + ["puma560-arm3"])
+@pytest.mark.parametrize("name", [n for n in SYMBOLIC if not n.startswith("seed-q1")] + ["puma560-arm3"])
 def test_link_velocities_match_differentiated_positions(problem, name):
-    """For every link: v_C = d/dt p_C, w from dR/dt R^T, and the outward recursion's values agree."""
+    """For every link: v_C = d/dt p_C, w from dR/dt R^T, and the outward recursion's values agree.
+    (The trajectory problem, seed Q-1, is checked against differentiation in time above.)"""
     robot = problem(name).robot
-    if robot.trajectory:
-        pytest.skip("prescribed trajectories are checked separately")
     poses = body_poses(robot)
     rng = np.random.default_rng(5)
     point = random_point(robot, rng)

@@ -173,6 +173,20 @@ def _read_cached(text: str, symbols) -> sp.Expr:
 # --------------------------------------------------------------------------- one student
 
 
+def _prepare(qref) -> None:
+    """Compute before the workers fork what every worker would otherwise compute for itself:
+    the likely-mistake alternatives and the normal forms of small reference entries."""
+    qref.alternatives  # noqa: B018 (a cached property)
+    for r in range(qref.shape[0]):
+        for c in range(qref.shape[1]):
+            if sp.count_ops(qref.exact[r, c]) <= 500:
+                try:
+                    with time_budget(1.0, "preparing a reference"):
+                        qref.normal(r, c)
+                except (ResourceLimitError, sp.PolynomialError):
+                    pass
+
+
 def fingerprint(problems: dict[str, ProblemSpec], files: Sequence[str]) -> str:
     """What a student's record depends on: robograde's version, the problems, the files' names and contents."""
     h = hashlib.sha256(__version__.encode())
@@ -430,7 +444,7 @@ def grade_class(
         references[pid], hit = cache.reference(problem)
         from_cache += hit
         for q in problem.questions:
-            references[pid].question(q.id)  # built before the workers fork, so they share it
+            _prepare(references[pid].question(q.id))
     todo, reused = [], 0
     for student, files in students:
         fp = fingerprint(problems, files)

@@ -4,8 +4,10 @@ A problem file describes a manipulator (a DH table, joint types, link masses,
 centres of mass, inertia tensors, gravity, an optional tool point) and the
 questions asked about it. :meth:`ProblemSpec.from_file` reads one;
 :meth:`ProblemSpec.from_mapping` validates already-parsed data. Every
-complaint names the file and the YAML path and says what was expected; all
-complaints of a file are reported together in one :class:`SpecError`.
+complaint names the file and the YAML path and says what was expected.
+Complaints are gathered, not stopped at: every structural complaint of a
+file comes in one :class:`SpecError`; the checks that need a sound
+structure (symbols, the built robot, aliases) follow once it is sound.
 
 Expressions in a problem file (``l1 + 0.2``, ``pi/2``, ``90deg``) are read by
 the whitelist parser of :mod:`robograde.safeexpr`, never evaluated as code.
@@ -69,7 +71,7 @@ _TOP_KEYS = frozenset(
 )
 _JOINT_KEYS = frozenset({"type", "variable", "alpha", "a", "d", "theta", "name"})
 _LINK_KEYS = frozenset({"mass", "com", "inertia", "name"})
-_PARAM_KEYS = frozenset({"positive", "sample", "description", "nonzero"})
+_PARAM_KEYS = frozenset({"positive", "sample", "description"})
 _JOINT_TYPES = {"revolute": "revolute", "r": "revolute", "prismatic": "prismatic", "p": "prismatic"}
 _SCORINGS = ("per_entry", "all_or_nothing")
 _FUNCTIONS = frozenset(
@@ -506,9 +508,8 @@ class _Builder:
             if attrs is None:
                 continue
             info: dict[str, Any] = {"positive": False, "sample": None, "description": ""}
-            for flag in ("positive", "nonzero"):
-                if flag in attrs and not isinstance(attrs[flag], bool):
-                    self.fail([*path, flag], f"expected true or false, got {_show(attrs[flag])}")
+            if "positive" in attrs and not isinstance(attrs["positive"], bool):
+                self.fail([*path, "positive"], f"expected true or false, got {_show(attrs['positive'])}")
             info["positive"] = attrs.get("positive") is True
             if "sample" in attrs:
                 s = attrs["sample"]
