@@ -24,6 +24,7 @@ import sympy as sp
 
 from ..spec import Robot
 from .chain import chain
+from .simplify import as_expr
 
 __all__ = ["NumericRobot", "compile_robot", "MissingValues"]
 
@@ -33,7 +34,7 @@ class MissingValues(ValueError):
 
 
 def _number(expr, values: Mapping[sp.Symbol, float], what: str) -> float:
-    value = sp.sympify(expr).xreplace(values)
+    value = as_expr(expr).xreplace(values)
     if value.free_symbols:
         names = ", ".join(sorted(s.name for s in value.free_symbols))
         raise MissingValues(f"{what} needs values for: {names}")

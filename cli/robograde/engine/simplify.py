@@ -32,6 +32,15 @@ _TRIG_REWRITES = (sp.tan, sp.cot, sp.sec, sp.csc)
 MAX_TIDY_OPS = 20_000
 
 
+def as_expr(value) -> sp.Basic:
+    """A sympy object for an engine value (a sympy expression or a Python number); never parses text."""
+    if isinstance(value, sp.Basic):
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"expected a sympy expression or a number, got {type(value).__name__}")
+    return sp.Integer(value) if isinstance(value, int) else sp.Float(value)
+
+
 _PLACEHOLDERS: dict[sp.Expr, tuple[sp.Dummy, sp.Dummy]] = {}
 
 
@@ -73,7 +82,7 @@ def _reduce(poly_expr: sp.Expr, pairs: Iterable[tuple[sp.Symbol, sp.Symbol]]) ->
 
 def normal_parts(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr, list]:
     """(numerator, denominator, placeholder pairs) of the normal form, still in placeholders."""
-    placed, _, pairs = _placeholders(sp.sympify(expr))
+    placed, _, pairs = _placeholders(as_expr(expr))
     if any(p.exp.is_negative for p in placed.atoms(sp.Pow)):
         num, den = sp.fraction(sp.together(placed))
     else:
@@ -83,7 +92,7 @@ def normal_parts(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr, list]:
 
 def trig_normal_form(expr: sp.Expr) -> sp.Expr:
     """The canonical form of ``expr`` modulo sin**2 + cos**2 = 1 (a ratio of reduced polynomials)."""
-    expr = sp.sympify(expr)
+    expr = as_expr(expr)
     if not expr.has(sp.sin, sp.cos, *_TRIG_REWRITES):
         return sp.cancel(expr) if expr.is_Add or expr.is_Mul or expr.is_Pow else expr
     placed, back, pairs = _placeholders(expr)
@@ -158,7 +167,7 @@ def tidy(expr: sp.Expr, budget: float | None = 5.0, rates: tuple = ()) -> sp.Exp
     ``rates`` (the joint rates and accelerations) are grouped on, so that
     joint torques read as M qdd + V + G does.
     """
-    expr = sp.sympify(expr)
+    expr = as_expr(expr)
     if expr.is_Atom:
         return expr
     best, best_cost = expr, _cost(expr)
