@@ -185,7 +185,7 @@ class QuestionReference:
         self.exact = cached if cached is not None else reference(robot, question)
         self._evaluate = _lambdify(problem_ref.symbols, problem_ref.order, self.exact)
         self._normal: dict[tuple, object] = {}
-        self.proofs: dict[tuple[int, int, str], bool] = {}  # (r, c, answer text) -> proven equal
+        self.proofs: dict[tuple[int, int, str], str] = {}  # (r, c, answer text) -> equal | different | unknown
 
     def evaluate(self, values: dict) -> np.ndarray:
         return self._evaluate(values)
@@ -375,8 +375,14 @@ def compare(
         A = _evaluate_answer(rows, values, 3 * k)
     except FormulaError as exc:
         return Verdict(question.id, "invalid", feedback=(f"Could not evaluate the answer: {exc}",), expected_shape=shape)
-    scale = float(np.nanmax(np.abs(np.where(np.isfinite(R), R, np.nan)))) if np.isfinite(R).any() else 1.0
-    scale = max(scale, 1.0)
+    # Tolerances scale with the reference's typical size. Points where the reference is far larger
+    # than typical (near a singular configuration, e.g. of a Cartesian mass matrix) are left out,
+    # as undefined points are: there a wrong answer could hide inside the tolerance.
+    with np.errstate(all="ignore"):
+        point_max = np.max(np.abs(np.where(np.isfinite(R), R, 0.0)).reshape(len(R), -1), axis=1)
+    typical = float(np.median(point_max)) if len(point_max) else 1.0
+    well_posed = point_max <= 1e3 * max(typical, 1e-12)
+    scale = max(typical, 1.0)
 
     entries: list[EntryVerdict] = []
     entry_ok = np.zeros(shape, dtype=bool)
@@ -384,7 +390,7 @@ def compare(
     for r in range(shape[0]):
         for c in range(shape[1]):
             a, b = A[:, r, c], R[:, r, c]
-            valid = np.isfinite(a) & np.isfinite(b)
+            valid = np.isfinite(a) & np.isfinite(b) & well_posed
             idx = np.flatnonzero(valid)[:k]
             if len(idx) < k // 2:
                 undefined = np.isfinite(b).sum() >= k // 2
@@ -412,10 +418,17 @@ def compare(
 
     # symbolic confirmation of the entries that agree numerically
     method = "numeric"
-    if entry_ok.all() and symbolic_budget:
-        method = _confirm(rows, qref, pr, symbolic_budget)
-        if method == "symbolic":
-            entries = [EntryVerdict(e.index, e.verdict, "symbolic") for e in entries]
+    if entry_ok.any() and symbolic_budget:
+        proven, disproven = _confirm(rows, qref, pr, symbolic_budget, entry_ok)
+        for r, c in disproven:  # exact forms that are provably different: the numeric agreement was luck
+            entry_ok[r, c] = False
+        entries = [
+            replace(e, verdict="incorrect", method="symbolic") if e.index in disproven
+            else replace(e, method="symbolic") if e.index in proven else e
+            for e in entries
+        ]
+        if entry_ok.all() and len(proven) == entry_ok.size:
+            method = "symbolic"
 
     n_ok = int(entry_ok.sum())
     status = "correct" if n_ok == entry_ok.size else ("incorrect" if n_ok == 0 else "partial")
@@ -539,26 +552,49 @@ def _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values
     return out
 
 
-def _confirm(rows, qref: QuestionReference, pr: ProblemReference, budget: float) -> str:
-    """Symbolic confirmation of a numerically correct answer: 'symbolic' if proven within budget.
+def _exact_trig_rational(expr: sp.Expr) -> bool:
+    """Whether the normal form decides equality for ``expr``: +, *, integer powers, exact numbers,
+    and sin/cos of integer combinations of symbols (no floats, roots, half angles or other functions)."""
+    if expr.atoms(sp.Float):
+        return False
+    for f in expr.atoms(sp.Function):
+        if f.func not in (sp.sin, sp.cos):
+            return False
+        # integer combinations of symbols only: sin(2 theta) expands canonically, sin(theta/2) does not
+        terms = f.args[0].as_coefficients_dict()
+        if not all(isinstance(s, sp.Symbol) and v.is_Integer for s, v in terms.items()):
+            return False
+    return all(p.exp.is_Integer for p in expr.atoms(sp.Pow))
+
+
+def _confirm(rows, qref: QuestionReference, pr: ProblemReference, budget: float, agree) -> tuple[set, set]:
+    """Symbolic check of the entries that agree numerically: (proven equal, proven different).
 
     Proofs are remembered per entry and answer text, so a class writing the
-    same answer pays for one proof.
+    same answer pays for one proof. An entry is *proven different* only where
+    the normal form is canonical for both sides (:func:`_exact_trig_rational`).
     """
+    proven, disproven = set(), set()
     try:
         with time_budget(budget, "symbolic confirmation"):
             for r, row in enumerate(rows):
                 for c, formula in enumerate(row):
+                    if not agree[r, c]:
+                        continue
                     key = (r, c, str(formula))
-                    proven = qref.proofs.get(key)
-                    if proven is None:
-                        proven = equal_parts(normal_parts(formula.to_sympy(pr.symbols)), qref.normal(r, c))
-                        qref.proofs[key] = proven
-                    if not proven:
-                        return "numeric"
+                    outcome = qref.proofs.get(key)
+                    if outcome is None:
+                        answer = formula.to_sympy(pr.symbols)
+                        same = equal_parts(normal_parts(answer), qref.normal(r, c))
+                        decisive = same or (_exact_trig_rational(answer) and _exact_trig_rational(qref.exact[r, c]))
+                        outcome = qref.proofs[key] = "equal" if same else ("different" if decisive else "unknown")
+                    if outcome == "equal":
+                        proven.add((r, c))
+                    elif outcome == "different":
+                        disproven.add((r, c))
     except (ResourceLimitError, sp.PolynomialError, TypeError, ValueError, ZeroDivisionError):
-        return "numeric"
-    return "symbolic"
+        pass
+    return proven, disproven
 
 
 def _entry_sentence(code: str, entry: EntryVerdict, qref: QuestionReference, reveal: bool) -> str:
