@@ -19,7 +19,7 @@
 #   a2 ~ 0.4318 m (AKB and Craig agree).
 #   a3 (~ 0.0203 m in Craig; -0.0203 in AKB's frames) is a_3. It belongs to row 4
 #   (alpha_3, a_3, d_4, theta_4), so it appears nowhere in this three-joint model.
-#   It is declared below only so that the symbol set matches the full arm.
+#   It is therefore not declared (robograde refuses declared parameters that are never used).
 #   (Checked numerically: with the AKB values substituted, this layout and AKB's own
 #   rows give the same M(q) and G(q) for links 1-3.)
 #
@@ -47,7 +47,6 @@ convention: modified
 parameters:
   # lengths [m]
   a2:   {positive: true, sample: [0.3, 0.5]}     # 0.4318
-  a3:   {positive: true, sample: [0.01, 0.03]}   # 0.0203; a_3 is row 4's, unused in this 3-joint model (see above)
   d3:   {positive: true, sample: [0.1, 0.2]}     # 0.1501 (AKB d2 + d3); Craig: 0.15005
   # masses [kg]
   m1:   {positive: true, sample: [5, 20]}       # AKB: not identified (model uses 0); drops out of every answer

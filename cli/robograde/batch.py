@@ -34,7 +34,7 @@ from typing import Callable, Iterable, Sequence
 import sympy as sp
 
 from . import __version__
-from .compare import ProblemReference
+from .compare import REFERENCE_BUDGET, ProblemReference
 from .engine import reference as reference_answer
 from .errors import ResourceLimitError, RobogradeError, SpecError, SubmissionError
 from .grade import grade_submission
@@ -155,7 +155,10 @@ class ReferenceCache:
                     return ProblemReference(problem, exact=exact), True
             except (OSError, ValueError, KeyError, RobogradeError):
                 pass  # a damaged cache entry is recomputed
-        exact = {q.id: reference_answer(problem.robot, q) for q in problem.questions}
+        exact = {}
+        for q in problem.questions:
+            with time_budget(REFERENCE_BUDGET, f"deriving the reference answer to {problem.id}:{q.id}"):
+                exact[q.id] = reference_answer(problem.robot, q)
         if path is not None:
             answers = {qid: [[entry_text(m[r, c]) for c in range(m.shape[1])] for r in range(m.shape[0])] for qid, m in exact.items()}
             write_atomic(path, json.dumps({"problem": problem.id, "version": __version__, "answers": answers}))
@@ -187,9 +190,10 @@ def _prepare(qref) -> None:
                     pass
 
 
-def fingerprint(problems: dict[str, ProblemSpec], files: Sequence[str]) -> str:
-    """What a student's record depends on: robograde's version, the problems, the files' names and contents."""
-    h = hashlib.sha256(__version__.encode())
+def fingerprint(problems: dict[str, ProblemSpec], files: Sequence[str], settings: str = "") -> str:
+    """What a student's record depends on: robograde's version, the grading limits, the problems,
+    the files' names and contents."""
+    h = hashlib.sha256(f"{__version__}\x00{settings}".encode())
     for pid in sorted(problems):
         h.update(f"\x00{pid}\x00{problems[pid].digest}".encode())
     for f in files:
@@ -228,7 +232,8 @@ def grade_student(
     for f in files:
         try:
             with time_budget(time_limit, "reading the submission"):
-                for sub in read_submissions(f, problems, resolvers={pid: r.resolver for pid, r in references.items()}):
+                resolvers = {pid: r.resolver for pid, r in references.items()}
+                for sub in read_submissions(f, problems, others="skip", resolvers=resolvers):
                     found.setdefault(sub.problem_id, []).append(sub)
         except (SubmissionError, ResourceLimitError, MemoryError, RecursionError) as exc:
             record["errors"].append({"file": os.path.basename(f), "kind": _kind(exc), "reason": _reason(exc)})
@@ -400,9 +405,25 @@ class ClassRun:
 
 
 def record_path(records: Path, student: str) -> Path:
-    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in student) or "_"
     digest = hashlib.sha256(student.encode()).hexdigest()[:8]
-    return records / f"{safe}-{digest}.json"
+    return records / f"{safe_name(student)}-{digest}.json"
+
+
+def _is_record(data) -> bool:
+    """Whether a JSON value has the shape of a student record (anything else is ignored and regraded)."""
+    return (
+        isinstance(data, dict)
+        and isinstance(data.get("student"), str)
+        and isinstance(data.get("problems"), dict)
+        and isinstance(data.get("errors"), list)
+        and all(isinstance(p, dict) and isinstance(p.get("result"), dict) for p in data["problems"].values())
+    )
+
+
+def safe_name(student: str) -> str:
+    """A file name for a student id: letters, digits, '-', '_' and '.' kept, and never a path."""
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in student).lstrip(".") or "_"
+    return safe
 
 
 def load_records(out_dirs: Iterable[str | os.PathLike]) -> list[dict]:
@@ -417,7 +438,8 @@ def load_records(out_dirs: Iterable[str | os.PathLike]) -> list[dict]:
                 record = json.loads(f.read_text(encoding="utf-8"))
             except (OSError, ValueError):
                 continue  # a damaged record is regraded on the next run
-            by_student[record["student"]] = record
+            if _is_record(record):
+                by_student[record["student"]] = record
     return [by_student[s] for s in sorted(by_student)]
 
 
@@ -446,12 +468,14 @@ def grade_class(
         for q in problem.questions:
             _prepare(references[pid].question(q.id))
     todo, reused = [], 0
+    settings_key = f"time {time_limit} memory {memory_mb} symbolic {symbolic_budget}"
     for student, files in students:
-        fp = fingerprint(problems, files)
+        fp = fingerprint(problems, files, settings_key)
         path = record_path(records, student)
         if not fresh and path.exists():
             try:
-                if json.loads(path.read_text(encoding="utf-8")).get("fingerprint") == fp:
+                previous = json.loads(path.read_text(encoding="utf-8"))
+                if _is_record(previous) and previous.get("fingerprint") == fp:
                     reused += 1
                     if progress:
                         progress(1)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import math
 import os
 import sys
 from pathlib import Path
@@ -133,9 +134,12 @@ def _fail_under(value: str | None):
         return None
     text = value.strip()
     try:
-        return (float(text[:-1]) / 100, True) if text.endswith("%") else (float(text), False)
+        limit = (float(text[:-1]) / 100, True) if text.endswith("%") else (float(text), False)
     except ValueError:
-        raise click.BadParameter(f"expected points or a percentage, got {value!r}", param_hint="--fail-under") from None
+        limit = (math.nan, False)
+    if not math.isfinite(limit[0]):
+        raise click.BadParameter(f"expected points or a percentage, got {value!r}", param_hint="--fail-under")
+    return limit
 
 
 def _below(records, layout, threshold) -> list[str]:
@@ -172,8 +176,8 @@ def _progress(total: int):
 @click.option("--student", metavar="ID", help="The submissions folder is this one student's work (e.g. their repository).")
 @click.option("--fresh", is_flag=True, help="Regrade everything instead of resuming.")
 @click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None, help="Reference cache folder [default: ~/.cache/robograde].")
-@click.option("--time-limit", type=float, default=60.0, show_default=True, help="Seconds per submission.")
-@click.option("--memory-mb", type=int, default=4096, show_default=True, help="Memory limit per worker process.")
+@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=60.0, show_default=True, help="Seconds per submission.")
+@click.option("--memory-mb", type=click.IntRange(min=256), default=4096, show_default=True, help="Memory limit per worker process.")
 @reports_errors
 def grade_command(problems, submissions, out, jobs, junit, gradescope, fail_under, shard, student, fresh, cache_dir, time_limit, memory_mb):
     """Grade a class: every student in --submissions against every PROBLEM (files or folders).

@@ -65,6 +65,8 @@ MISTAKES: dict[str, str] = {
     "undefined": "The answer is undefined (division by zero, root of a negative) at most sample points.",
 }
 
+#: Seconds allowed to derive one reference answer (a huge symbolic inverse must not hang a run).
+REFERENCE_BUDGET = 300.0
 RTOL = 1e-6
 ATOL = 1e-9
 SAMPLES = 32
@@ -182,7 +184,10 @@ class QuestionReference:
         robot = problem_ref.robot
         self.shape = expected_shape(robot, question)
         cached = problem_ref.exact.get(question.id)
-        self.exact = cached if cached is not None else reference(robot, question)
+        if cached is None:
+            with time_budget(REFERENCE_BUDGET, f"deriving the reference answer to question {question.id}"):
+                cached = reference(robot, question)
+        self.exact = cached
         self._evaluate = _lambdify(problem_ref.symbols, problem_ref.order, self.exact)
         self._normal: dict[tuple, object] = {}
         self.proofs: dict[tuple[int, int, str], str] = {}  # (r, c, answer text) -> equal | different | unknown

@@ -15,7 +15,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Sequence
 
-from .batch import ClassRun, record_path, discover_students, grade_class, load_problems, load_records, select_shard, write_atomic
+from .batch import ClassRun, record_path, safe_name, discover_students, grade_class, load_problems, load_records, select_shard, write_atomic
 from .errors import SubmissionError
 from .spec import ProblemSpec
 
@@ -175,13 +175,20 @@ def write_outputs(out: str | Path, records: Sequence[dict], problems: Layout) ->
     write_atomic(out / "grades.csv", grades_csv(records, problems))
     for r in records:
         name = r["student"]
-        write_atomic(out / "feedback" / f"{name}.md", feedback_markdown(r, problems))
+        write_atomic(out / "feedback" / f"{safe_name(name)}.md", feedback_markdown(r, problems))
         data = {"student": name, "total": totals(r, problems)[0], "max_total": totals(r, problems)[1],
                 "problems": {pid: r["problems"][pid]["result"] for pid in problems}, "errors": r["errors"]}
-        write_atomic(out / "feedback" / f"{name}.json", json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False) + "\n")
+        write_atomic(out / "feedback" / f"{safe_name(name)}.json", json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False) + "\n")
     data = summary(records, problems)
     write_atomic(out / "summary.json", json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False) + "\n")
     write_atomic(out / "summary.md", summary_markdown(data))
+
+
+def _read_json(path: Path):
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
 
 
 def read_layout(out: str | Path) -> Layout:
@@ -210,6 +217,8 @@ def grade_and_report(
     With ``student``, the submissions folder is that one student's work (a student's own repository).
     """
     problems = load_problems(problem_paths)
+    if student is not None and (not student.strip() or safe_name(student) != student):
+        raise SubmissionError.at(submissions, ("--student",), f"expected a student id of letters, digits, '-', '_' and '.', got {student!r}")
     if student is not None:
         files = tuple(sorted(str(f) for f in Path(submissions).rglob("*") if f.suffix in (".yaml", ".yml") and f.is_file()))
         students = [(student, files)]
@@ -220,6 +229,7 @@ def grade_and_report(
     layout = layout_of(problems)
     Path(out).mkdir(parents=True, exist_ok=True)
     write_atomic(Path(out) / "layout.json", json.dumps(layout, indent=2) + "\n")
+    write_atomic(Path(out) / "problems.json", json.dumps({pid: p.digest for pid, p in problems.items()}, indent=2) + "\n")
     if progress_factory is not None:
         with progress_factory(len(students)) as advance:
             run = grade_class(problems, students, out, progress=advance, **options)
@@ -243,12 +253,15 @@ def write_reports(out, records, layout: Layout, *, junit: str | None = None, gra
 def merge_outputs(outs: Sequence[str], into: str, *, junit: str | None = None) -> tuple[list[dict], Layout]:
     """``robograde merge``: combine the records of several (shard) output folders into one."""
     layouts = [read_layout(o) for o in outs]
-    if any(lay != layouts[0] for lay in layouts[1:]):
-        raise SubmissionError.at(outs[0], (), "the output folders were graded against different problems")
+    digests = [_read_json(Path(o) / "problems.json") for o in outs]
+    for o, lay, dig in zip(outs[1:], layouts[1:], digests[1:]):
+        if lay != layouts[0] or dig != digests[0]:
+            raise SubmissionError.at(o, (), f"graded against different problem files than {outs[0]}; grade every shard with the same problems")
     records = load_records(outs)
     target = Path(into) / "records"
     for r in records:
         write_atomic(record_path(target, r["student"]), json.dumps(r, sort_keys=True, indent=1))
     write_atomic(Path(into) / "layout.json", json.dumps(layouts[0], indent=2) + "\n")
+    write_atomic(Path(into) / "problems.json", json.dumps(digests[0], indent=2) + "\n")
     write_reports(into, records, layouts[0], junit=junit)
     return records, layouts[0]

@@ -44,6 +44,9 @@ def time_budget(seconds: float | None, what: str = "computation") -> Iterator[No
     previous_handler = signal.getsignal(signal.SIGALRM)
 
     def on_alarm(signum, frame):
+        # keep firing until this budget's block is left: code inside that catches the error
+        # (to give up on some optional work) cannot swallow the budget itself
+        signal.setitimer(signal.ITIMER_REAL, 0.05)
         raise ResourceLimitError(f"{what} took longer than {seconds:g} s")
 
     signal.signal(signal.SIGALRM, on_alarm)

@@ -317,6 +317,8 @@ def read_submissions(
     for k, doc in enumerate(documents):
         doc_source = source if len(documents) == 1 else f"{source} (document {k + 1})"
         pid = doc.get("problem") if isinstance(doc, dict) else None
+        if pid is not None and not isinstance(pid, str):
+            raise SubmissionError.at(doc_source, ("problem",), f"expected the problem id as text, got {pid!r}")
         if pid is None and len(problems) == 1:
             problem = next(iter(problems.values()))
         elif pid in problems:

@@ -162,7 +162,7 @@ def solution_latex(solution: Solution) -> str:
         out += [
             "",
             f"% question {qid}",
-            rf"\paragraph{{{_tex_escape(qid)}}} {_tex_escape(describe(q))} ({q.points:g} points)",
+            rf"\paragraph{{{_tex_escape(qid)}}} {_tex_escape(describe(q))} ({q.points:g} point{'' if q.points == 1 else 's'})",
             r"\[",
             f"  {body}",
             r"\]",
@@ -170,8 +170,13 @@ def solution_latex(solution: Solution) -> str:
     return "\n".join(out) + "\n"
 
 
+_TEX = {"\\": r"\textbackslash{}", "^": r"\textasciicircum{}", "~": r"\textasciitilde{}"}
+_TEX.update({ch: "\\" + ch for ch in "&%$#_{}"})
+
+
 def _tex_escape(text: str) -> str:
-    return re.sub(r"([&%$#_{}])", r"\\\1", text)
+    """Plain text made safe for LaTeX, one character at a time."""
+    return "".join(_TEX.get(ch, ch) for ch in text)
 
 
 def solution_data(solution: Solution) -> dict:
@@ -290,5 +295,5 @@ def template_yaml(problem: ProblemSpec) -> str:
             body = "[" + ", ".join(["~"] * rows) + "]"
         else:
             body = "[" + ", ".join("[" + ", ".join(["~"] * cols) + "]" for _ in range(rows)) + "]"
-        lines.append(f"  {q.id}: {body}")
+        lines.append(f"  {json.dumps(q.id)}: {body}")  # quoted: YAML would read 01 or true as numbers and booleans
     return "\n".join(lines) + "\n"

@@ -17,7 +17,11 @@ import sympy as sp
 
 from .engine import answer_key, tidy
 from .engine.numeric import compile_robot
-from .errors import FormulaError, SpecError
+from .limits import time_budget
+
+#: Seconds allowed to solve one question (a huge symbolic inverse must not hang the command).
+REFERENCE_BUDGET = 300.0
+from .errors import EngineError, FormulaError, SpecError
 from .safeexpr import parse_formula
 from .spec import ProblemSpec, _nearest
 
@@ -80,7 +84,15 @@ def solve(
     symbols = robot.symbols()
     questions = [problem.question(q) for q in question_ids] if question_ids else list(problem.questions)
     subs = {symbols[name]: value for name, value in at.items()}
-    # substituted values may refer to each other (theta2=theta1): resolve to constants where possible
+    # values may refer to each other (l1=l2 with l2=1): substitute until nothing changes
+    for _ in range(len(subs)):
+        resolved = {k: v.xreplace(subs) for k, v in subs.items()}
+        if resolved == subs:
+            break
+        subs = resolved
+    cyclic = [k.name for k, v in subs.items() if k in v.free_symbols]
+    if cyclic:
+        raise SpecError.at(problem.source, ("--at", cyclic[0]), "the values refer to each other in a circle")
     numeric_values = {k: v for k, v in subs.items() if not v.free_symbols}
     answers = []
     numeric_robot = None
@@ -90,7 +102,8 @@ def solve(
                 numeric_robot = compile_robot(robot, {s.name: float(v) for s, v in numeric_values.items()})
             answers.append((q.id, _numeric_answer(numeric_robot, robot, q.ask, numeric_values)))
             continue
-        exact = answer_key(problem, [q.id], budget=budget if not subs else None, simplify=not subs)[q.id]
+        with time_budget(REFERENCE_BUDGET, f"solving question {q.id}"):
+            exact = answer_key(problem, [q.id], budget=budget if not subs else None, simplify=not subs)[q.id]
         if subs:
             exact = exact.xreplace(subs)
             if exact.free_symbols:
@@ -98,6 +111,11 @@ def solve(
             else:
                 exact = exact.evalf(15)
         answers.append((q.id, sp.ImmutableMatrix(exact)))
+    for qid, matrix in answers:
+        if any(e.has(sp.zoo, sp.nan, sp.oo, -sp.oo) or (e.is_Float and not e.is_finite) for e in matrix) or any(
+            isinstance(e, sp.Float) and e != e for e in matrix
+        ):
+            raise EngineError(f"question {qid} is undefined at these values (a singular configuration?)")
     return Solution(problem, tuple(answers), tuple(at.items()))
 
 

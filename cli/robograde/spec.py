@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
+import numpy as np
 import sympy as sp
 
 from .errors import Complaint, FormulaError, SpecError
@@ -311,6 +312,9 @@ class _Builder:
         except FormulaError as exc:
             self.fail(path, f"expected {expected}: {exc}")
             return None
+        if formula.is_constant() and not np.all(np.isfinite(formula.evaluate({}))):
+            self.fail(path, f"expected a finite real number, got {text!r}, which is undefined")
+            return None
         for name in formula.names:
             self.names_seen.setdefault(name, tuple(path))
             self.name_uses.setdefault(name, []).append(tuple(path))
@@ -563,7 +567,7 @@ class _Builder:
                 self.fail([*path, "id"], f"duplicate question id {qid!r}")
             seen.add(qid)
             ask = q.get("ask")
-            if ask not in ASKS:
+            if not isinstance(ask, str) or ask not in ASKS:
                 hint = _nearest(str(ask), ASKS)
                 self.fail(
                     [*path, "ask"],
@@ -642,6 +646,9 @@ class _Builder:
             info = declared.get(name, {"positive": False, "sample": default_sample, "description": ""})
             symbol = sp.Symbol(name, positive=True) if info["positive"] else sp.Symbol(name, real=True)
             params[name] = Parameter(name, symbol, info["positive"], info["sample"], info["description"])
+        used = sorted(set(self.names_seen) - set(variables) - {"t", "pi", "E"})
+        for name in sorted(set(declared) - set(self.names_seen)):
+            self.fail(("parameters", name), f"declared but used nowhere in the problem; a typo? (symbols used: {', '.join(used) or 'none'})")
         if self.complaints:
             return None  # type: ignore[return-value]
         table: dict[str, sp.Basic] = {n: p.symbol for n, p in params.items()}

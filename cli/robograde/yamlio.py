@@ -31,8 +31,27 @@ class YamlLimits:
     max_documents: int = 100
 
 
-#: The C (libyaml) safe loader when PyYAML has it, else the pure-Python one: same results, ~10x faster.
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """The C (libyaml) safe loader when PyYAML has it (same results, ~10x faster), refusing duplicate keys.
+
+    YAML lets a later key silently replace an earlier one; in a problem or a
+    submission that hides a typo or a second answer, so it is an error here.
+    """
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                duplicate = key in seen
+                seen.add(key)
+            except TypeError:  # an unhashable key: the base class reports it
+                break
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}; each key may appear once", key_node.start_mark
+                )
+        return super().construct_mapping(node, deep=deep)
 
 
 class _Refused(Exception):
