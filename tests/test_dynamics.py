@@ -183,8 +183,9 @@ links:
 
 
 def test_gravity_torque_of_the_puma_upper_arm_at_zero_pose(problem):
-    """At q = 0 the Puma's (AKB model) joint-2 gravity torque is m2 g x_C2 plus the forearm's
-    moment; computed here from the positions of the centres of mass alone."""
+    """At q = 0 the Puma's (AKB model) joint-2 gravity torque is the static moment of the weights of
+    links 2-6 about joint 2's axis. The moment is summed here from the centres of mass (by the
+    forward kinematics), so this checks Newton-Euler's inward force recursion against statics."""
     robot = problem("puma560").robot
     G = dynamics_ne(robot)[2]
     zero = {q: 0 for q in robot.q}

@@ -453,6 +453,8 @@ def compare(
 
 def _shape_name(question: Question, shape: tuple[int, int]) -> str:
     kind = {"jacobian": "Jacobian", "mass_matrix": "mass matrix", "cartesian_mass_matrix": "mass matrix"}.get(question.ask)
+    if shape == (1, 1):
+        return "a single entry"
     if shape[1] == 1:
         return f"a column of {shape[0]} entries"
     return f"a {shape[0]}x{shape[1]} {kind or 'matrix'}"

@@ -16,6 +16,7 @@ the whitelist parser of :mod:`robograde.safeexpr`, never evaluated as code.
 from __future__ import annotations
 
 import hashlib
+import keyword
 import math
 import os
 import re
@@ -447,7 +448,7 @@ class _Builder:
             return None
         out["type"] = _JOINT_TYPES[jtype.lower()]
         variable = row.get("variable")
-        if not isinstance(variable, str) or not _IDENT.match(variable) or variable in _RESERVED:
+        if not isinstance(variable, str) or not _IDENT.match(variable) or variable in _RESERVED or keyword.iskeyword(variable):
             self.fail([*path, "variable"], f"expected a symbol name such as theta{k + 1} or d{k + 1}, got {_show(variable)}")
             return None
         out["variable"] = variable
@@ -587,6 +588,9 @@ class _Builder:
             if scoring not in _SCORINGS:
                 self.fail([*path, "scoring"], f"expected one of {', '.join(_SCORINGS)}, got {_show(scoring)}")
             title = q.get("title", q.get("prompt", ""))
+            if not isinstance(title, str):
+                self.fail([*path, "title"], f"expected text, got {_show(title)}")
+                title = ""
             link = self.frame_index(q["link"], [*path, "link"], n, lowest=1) if "link" in q else None
             frame = self.frame_index(q["frame"], [*path, "frame"], n) if "frame" in q else None
             from_frame = self.frame_index(q["from"], [*path, "from"], n) if "from" in q else None
