@@ -16,7 +16,7 @@ import robograde.batch as batch
 from class_factory import FULL, MAX_TOTAL, PROBLEMS, make_class
 from conftest import PROBLEMS as PROBLEM_DIR
 from robograde.commands import cli
-from robograde.gradebook import grade_and_report, merge_outputs
+from robograde.gradebook import grade_and_report, merge_outputs, render_result
 
 PROBLEM_FILES = [str(PROBLEM_DIR / f"{p}.yaml") for p in PROBLEMS]
 PWNED = Path("/tmp/robograde-pwned")
@@ -150,7 +150,7 @@ def test_interrupted_run_keeps_what_was_graded_and_resumes(klass, graded, tmp_pa
 
     with pytest.raises(Stop):
         batch.grade_class(batch.load_problems(PROBLEM_FILES), batch.discover_students(folder), tmp_path,
-                          jobs=2, cache_dir=cache, time_limit=3.0, progress=progress)
+                          render=render_result, jobs=2, cache_dir=cache, time_limit=3.0, progress=progress)
     kept = list((tmp_path / "records").glob("*.json"))
     assert 15 <= len(kept) < 56
     for f in kept:

@@ -34,13 +34,12 @@ from typing import Callable, Iterable, Sequence
 import sympy as sp
 
 from . import __version__
-from .compare import REFERENCE_BUDGET, ProblemReference
+from .compare import REFERENCE_BUDGET, ProblemReference, Verdict
 from .engine import reference as reference_answer
 from .errors import ResourceLimitError, RobogradeError, SpecError, SubmissionError
-from .grade import grade_submission
+from .grade import QuestionResult, SubmissionResult, grade_submission
 from .limits import memory_limit, time_budget
 from .parse import read_submissions
-from .report import entry_text, result_data, result_text
 from .safeexpr import Limits, parse_formula
 from .spec import ProblemSpec
 
@@ -160,7 +159,7 @@ class ReferenceCache:
             with time_budget(REFERENCE_BUDGET, f"deriving the reference answer to {problem.id}:{q.id}"):
                 exact[q.id] = reference_answer(problem.robot, q)
         if path is not None:
-            answers = {qid: [[entry_text(m[r, c]) for c in range(m.shape[1])] for r in range(m.shape[0])] for qid, m in exact.items()}
+            answers = {qid: [[sp.sstr(m[r, c]) for c in range(m.shape[1])] for r in range(m.shape[0])] for qid, m in exact.items()}
             write_atomic(path, json.dumps({"problem": problem.id, "version": __version__, "answers": answers}))
         return ProblemReference(problem, exact=exact), False
 
@@ -205,16 +204,15 @@ def fingerprint(problems: dict[str, ProblemSpec], files: Sequence[str], settings
     return h.hexdigest()
 
 
-def _empty_problem(problem: ProblemSpec, status: str, reason: str) -> dict:
-    questions = [
-        {
-            "id": q.id, "verdict": "invalid" if status != "missing" else "missing", "score": 0.0,
-            "max_score": q.points, "method": "numeric", "entries": [], "mistakes": [], "feedback": [reason],
-        }
-        for q in problem.questions
-    ]
-    max_score = round(sum(q.points for q in problem.questions), 6)
-    return {"status": status, "reason": reason, "result": {"problem": problem.id, "score": 0.0, "max_score": max_score, "questions": questions}, "text": reason + "\n"}
+#: Renders a graded submission for its record: {"result": JSON-able data, "text": the report}.
+Render = Callable[[SubmissionResult], dict]
+
+
+def _empty_problem(problem: ProblemSpec, status: str, reason: str, render: Render) -> dict:
+    """The record entry of a problem that could not be graded: every question invalid (or missing)."""
+    verdict = "missing" if status == "missing" else "invalid"
+    results = tuple(QuestionResult(q, Verdict(q.id, verdict, feedback=(reason,))) for q in problem.questions)
+    return {"status": status, "reason": reason, **render(SubmissionResult(problem, None, results))}
 
 
 def grade_student(
@@ -223,6 +221,7 @@ def grade_student(
     problems: dict[str, ProblemSpec],
     references: dict[str, ProblemReference],
     *,
+    render: Render,
     time_limit: float | None = 60.0,
     symbolic_budget: float | None = 1.0,
 ) -> dict:
@@ -241,21 +240,21 @@ def grade_student(
         subs = found.get(pid, [])
         if len(subs) > 1:
             where = ", ".join(s.source or "?" for s in subs)
-            record["problems"][pid] = _empty_problem(problem, "invalid", f"more than one submission for {pid}: {where}")
+            record["problems"][pid] = _empty_problem(problem, "invalid", f"more than one submission for {pid}: {where}", render)
             continue
         if not subs:
             if record["errors"] and len(problems) == 1:
                 reason = "; ".join(f"{e['file']}: {e['reason']}" for e in record["errors"])
-                record["problems"][pid] = _empty_problem(problem, record["errors"][0]["kind"], reason)
+                record["problems"][pid] = _empty_problem(problem, record["errors"][0]["kind"], reason, render)
             else:
-                record["problems"][pid] = _empty_problem(problem, "missing", "no submission for this problem")
+                record["problems"][pid] = _empty_problem(problem, "missing", "no submission for this problem", render)
             continue
         try:
             with time_budget(time_limit, f"grading {pid}"):
                 result = grade_submission(subs[0], references[pid], symbolic_budget=symbolic_budget)
-            record["problems"][pid] = {"status": "graded", "result": result_data(result), "text": result_text(result)}
+            record["problems"][pid] = {"status": "graded", **render(result)}
         except (ResourceLimitError, MemoryError, RecursionError) as exc:
-            record["problems"][pid] = _empty_problem(problem, _kind(exc), _reason(exc))
+            record["problems"][pid] = _empty_problem(problem, _kind(exc), _reason(exc), render)
     return record
 
 
@@ -271,11 +270,13 @@ def _reason(exc: BaseException) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
-def _failed_record(student: str, files: Sequence[str], problems: dict[str, ProblemSpec], kind: str, reason: str) -> dict:
+def _failed_record(
+    student: str, files: Sequence[str], problems: dict[str, ProblemSpec], kind: str, reason: str, render: Render
+) -> dict:
     record = {"student": student, "files": [os.path.basename(f) for f in files], "problems": {}, "errors": []}
     record["errors"].append({"file": ", ".join(record["files"]) or "-", "kind": kind, "reason": reason})
     for pid, problem in problems.items():
-        record["problems"][pid] = _empty_problem(problem, kind, reason)
+        record["problems"][pid] = _empty_problem(problem, kind, reason, render)
     return record
 
 
@@ -287,6 +288,7 @@ class _Settings:
     time_limit: float | None
     memory_bytes: int | None
     symbolic_budget: float | None
+    render: Render
 
 
 def _worker(conn, problems, references, settings: _Settings) -> None:
@@ -303,17 +305,18 @@ def _worker(conn, problems, references, settings: _Settings) -> None:
         student, files = task
         try:
             record = grade_student(
-                student, files, problems, references,
+                student, files, problems, references, render=settings.render,
                 time_limit=settings.time_limit, symbolic_budget=settings.symbolic_budget,
             )
         except MemoryError:
-            record = _failed_record(student, files, problems, "invalid", "used more memory than allowed")
+            record = _failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render)
         except Exception as exc:  # a bug must not stop the class: report it in the record
-            record = _failed_record(student, files, problems, "invalid", f"internal error: {type(exc).__name__}: {exc}")
+            reason = f"internal error: {type(exc).__name__}: {exc}"
+            record = _failed_record(student, files, problems, "invalid", reason, settings.render)
         try:
             conn.send(record)
         except MemoryError:
-            conn.send(_failed_record(student, files, problems, "invalid", "used more memory than allowed"))
+            conn.send(_failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render))
 
 
 class _Pool:
@@ -322,6 +325,7 @@ class _Pool:
     def __init__(self, jobs: int, problems, references, settings: _Settings):
         self.ctx = multiprocessing.get_context("fork")
         self.args = (problems, references, settings)
+        self.render = settings.render
         self.hard_limit = None if settings.time_limit is None else 2 * settings.time_limit + 10
         self.workers = [self._start() for _ in range(max(1, jobs))]
 
@@ -359,10 +363,10 @@ class _Pool:
                     if record is None and (w["proc"].sentinel in ready or not w["proc"].is_alive()):
                         w["proc"].join(5)
                         code = w["proc"].exitcode
-                        record = _failed_record(student, files, problems, "invalid", f"the grading worker crashed (exit status {code})")
+                        record = _failed_record(student, files, problems, "invalid", f"the grading worker crashed (exit status {code})", self.render)
                         self.workers[i] = w = self._replace(w)
                     elif record is None and self.hard_limit and time.monotonic() - w["since"] > self.hard_limit:
-                        record = _failed_record(student, files, problems, "timeout", f"took longer than {self.hard_limit:g} s and was stopped")
+                        record = _failed_record(student, files, problems, "timeout", f"took longer than {self.hard_limit:g} s and was stopped", self.render)
                         self.workers[i] = w = self._replace(w)
                     if record is not None:
                         w["task"] = None
@@ -448,6 +452,7 @@ def grade_class(
     students: Sequence[tuple[str, tuple[str, ...]]],
     out: str | os.PathLike,
     *,
+    render: Render,
     jobs: int | None = None,
     fresh: bool = False,
     cache_dir: str | os.PathLike | None = None,
@@ -456,7 +461,11 @@ def grade_class(
     symbolic_budget: float | None = 1.0,
     progress: Callable[[int], None] | None = None,
 ) -> ClassRun:
-    """Grade ``students`` into ``out/records`` (see the module docstring); returns what was done."""
+    """Grade ``students`` into ``out/records`` (see the module docstring); returns what was done.
+
+    ``render`` turns each graded submission into the data and text its record keeps (the report
+    layer provides it, so this module depends on nothing above it).
+    """
     start = time.monotonic()
     records = Path(out) / "records"
     records.mkdir(parents=True, exist_ok=True)
@@ -491,7 +500,7 @@ def grade_class(
         if progress:
             progress(1)
 
-    settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget)
+    settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget, render)
     tasks = [(s, files) for s, files, _ in todo]
     if tasks:
         workers = min(jobs or os.cpu_count() or 1, len(tasks))

@@ -17,11 +17,17 @@ from typing import Sequence
 
 from .batch import ClassRun, record_path, safe_name, discover_students, grade_class, load_problems, load_records, select_shard, write_atomic
 from .errors import SubmissionError
+from .report import result_data, result_text
 from .spec import ProblemSpec
 
 Layout = dict  # problem id -> [{'id': question id, 'points': p}, ...], in order
 
 __all__ = ["grade_and_report", "merge_outputs", "layout_of", "write_outputs", "grades_csv", "summary", "summary_markdown", "junit_xml", "gradescope_json", "totals"]
+
+
+def render_result(result) -> dict:
+    """What a student's record keeps of a graded problem: the check JSON data and the check report."""
+    return {"result": result_data(result), "text": result_text(result)}
 
 
 def layout_of(problems: Layout) -> Layout:
@@ -232,9 +238,9 @@ def grade_and_report(
     write_atomic(Path(out) / "problems.json", json.dumps({pid: p.digest for pid, p in problems.items()}, indent=2) + "\n")
     if progress_factory is not None:
         with progress_factory(len(students)) as advance:
-            run = grade_class(problems, students, out, progress=advance, **options)
+            run = grade_class(problems, students, out, render=render_result, progress=advance, **options)
     else:
-        run = grade_class(problems, students, out, **options)
+        run = grade_class(problems, students, out, render=render_result, **options)
     wanted = {s for s, _ in students}
     records = [r for r in load_records([out]) if r["student"] in wanted]
     write_reports(out, records, layout, junit=junit, gradescope=gradescope)

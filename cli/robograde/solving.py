@@ -23,7 +23,7 @@ from .limits import time_budget
 REFERENCE_BUDGET = 300.0
 from .errors import EngineError, FormulaError, SpecError
 from .safeexpr import parse_formula
-from .spec import ProblemSpec, _nearest
+from .spec import ProblemSpec, nearest
 
 __all__ = ["Solution", "solve", "parse_values"]
 
@@ -49,7 +49,7 @@ def parse_values(problem: ProblemSpec, assignments: Mapping[str, str]) -> dict[s
     out: dict[str, sp.Expr] = {}
     for name, text in assignments.items():
         if name not in symbols:
-            hint = _nearest(name, symbols)
+            hint = nearest(name, symbols)
             raise SpecError.at(
                 problem.source,
                 ("--at", name),

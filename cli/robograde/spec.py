@@ -283,7 +283,7 @@ class _Builder:
             if not isinstance(key, str):
                 self.fail(path, f"keys must be text, got {_show(key)}")
             elif key not in allowed:
-                hint = _nearest(key, allowed)
+                hint = nearest(key, allowed)
                 self.fail(
                     [*path, key],
                     f"unknown key{f'; did you mean {hint!r}' if hint else ''} (allowed: {', '.join(sorted(allowed))})",
@@ -569,7 +569,7 @@ class _Builder:
             seen.add(qid)
             ask = q.get("ask")
             if not isinstance(ask, str) or ask not in ASKS:
-                hint = _nearest(str(ask), ASKS)
+                hint = nearest(str(ask), ASKS)
                 self.fail(
                     [*path, "ask"],
                     f"{f'did you mean {hint!r}? ' if hint else ''}expected one of {', '.join(ASKS)}, got {_show(ask)}",
@@ -715,7 +715,7 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _nearest(word: str, choices: Iterable[str]) -> str | None:
+def nearest(word: str, choices: Iterable[str]) -> str | None:
     """The closest choice to ``word`` (a typo hint), or None."""
     import difflib
 
