@@ -22,7 +22,19 @@ from .spec import ProblemSpec
 
 Layout = dict  # problem id -> [{'id': question id, 'points': p}, ...], in order
 
-__all__ = ["grade_and_report", "merge_outputs", "layout_of", "write_outputs", "grades_csv", "summary", "summary_markdown", "junit_xml", "gradescope_json", "totals"]
+__all__ = [
+    "grade_and_report",
+    "merge_outputs",
+    "layout_of",
+    "render_result",
+    "write_outputs",
+    "grades_csv",
+    "summary",
+    "summary_markdown",
+    "junit_xml",
+    "gradescope_json",
+    "totals",
+]
 
 
 def render_result(result) -> dict:
@@ -30,7 +42,7 @@ def render_result(result) -> dict:
     return {"result": result_data(result), "text": result_text(result)}
 
 
-def layout_of(problems: Layout) -> Layout:
+def layout_of(problems: dict[str, ProblemSpec]) -> Layout:
     """The gradebook's columns: each problem's questions and their points, in order."""
     return {pid: [{"id": q.id, "points": q.points} for q in p.questions] for pid, p in problems.items()}
 
