@@ -135,3 +135,13 @@ def test_grade_refuses_limits_that_cannot_work(tmp_path):
     for option in (["--time-limit", "0"], ["--memory-mb", "1"], ["--fail-under", "nan%"]):
         result = CliRunner().invoke(cli, ["grade", CRAIG, "-s", str(tmp_path), "-o", str(tmp_path / "o"), *option])
         assert result.exit_code == 2, option
+
+
+def test_check_is_deterministic_same_input_same_json():
+    """The sample points are seeded from problem, question and submission: two runs agree byte for byte,
+    including the counterexample points of wrong answers."""
+    sub = SOLUTIONS / "craig-6.7-planar-rr" / "mistake-V-sign-flipped.yaml"
+    runs = [CliRunner().invoke(cli, ["check", CRAIG, str(sub), "-f", "json"]).output for _ in range(2)]
+    assert runs[0] == runs[1]
+    data = json.loads(runs[0])
+    assert any(q["verdict"] != "correct" for q in data["questions"])
