@@ -416,7 +416,7 @@ def compare(
                 )
 
     # matrix-level diagnosis; a swap or transposition explains the wrong entries better than per-entry codes
-    matrix_level = _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale, rows)
+    matrix_level = _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale)
     if any(m.code in ("entries_swapped", "transposed") for m in matrix_level):
         entries = [replace(e, mistakes=()) for e in entries]
     mistakes += matrix_level
@@ -442,7 +442,7 @@ def compare(
         for code in e.mistakes:
             if code not in seen:
                 seen.add(code)
-                unique.append(Mistake(code, _entry_sentence(code, e, qref, reveal)))
+                unique.append(Mistake(code, _entry_sentence(code, e)))
     for m in mistakes:
         if m.code not in seen:
             seen.add(m.code)
@@ -498,7 +498,7 @@ def _entry_mistakes(a, b, scale, qref: QuestionReference, r, c, values, idx) -> 
     return ()
 
 
-def _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale, rows) -> list[Mistake]:
+def _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale) -> list[Mistake]:
     out: list[Mistake] = []
     robot = qref.problem_ref.robot
     rates = {j.qd.name for j in robot.joints} | {j.qdd.name for j in robot.joints}
@@ -534,18 +534,11 @@ def _matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values
         if all(matches_elsewhere(i) for i in wrong):
             out.append(Mistake("entries_swapped", MISTAKES["entries_swapped"]))
             return out
-    if question.ask == "jacobian" or question.ask == "jacobian_derivative":
-        rows_asked = question.rows or tuple(range(6))
-        for j, joint in enumerate(robot.joints):
-            if joint.is_revolute:
-                continue
-            for ri, row in enumerate(rows_asked):
-                if row >= 3 and not np.all(np.abs(flat_a.reshape(len(pts), *A.shape[1:])[:, ri, j]) <= ATOL * scale):
-                    out.append(Mistake("prismatic_rotates", MISTAKES["prismatic_rotates"]))
-                    break
-            else:
-                continue
-            break
+    if question.ask in ("jacobian", "jacobian_derivative"):
+        angular = [ri for ri, row in enumerate(question.rows or range(6)) if row >= 3]
+        prismatic = [j for j, joint in enumerate(robot.joints) if not joint.is_revolute]
+        if any(np.any(np.abs(Ap[:, ri, j]) > ATOL * scale) for ri in angular for j in prismatic):
+            out.append(Mistake("prismatic_rotates", MISTAKES["prismatic_rotates"]))
     if robot.trajectory:
         q_names = {j.variable for j in robot.joints} | rates
         if names_used & q_names:
@@ -604,7 +597,7 @@ def _confirm(rows, qref: QuestionReference, pr: ProblemReference, budget: float,
     return proven, disproven
 
 
-def _entry_sentence(code: str, entry: EntryVerdict, qref: QuestionReference, reveal: bool) -> str:
+def _entry_sentence(code: str, entry: EntryVerdict) -> str:
     base = MISTAKES.get(code, code)
     if code == "constant_factor" and entry.got is not None and entry.expected:
         factor = Fraction(entry.got / entry.expected).limit_denominator(24)
@@ -628,7 +621,7 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
         if e.verdict == "invalid":
             out.append(f"{where}could not be compared (undefined at most sample points).")
             continue
-        sentence = " ".join(_entry_sentence(c, e, qref, reveal) for c in e.mistakes) or "not equal to the correct value."
+        sentence = " ".join(_entry_sentence(c, e) for c in e.mistakes) or "not equal to the correct value."
         if e.counterexample:
             point = ", ".join(f"{n}={_fmt(v)}" for n, v in e.counterexample)
             detail = f" For example at {point} it gives {_fmt(e.got)}"

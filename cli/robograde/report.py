@@ -80,39 +80,35 @@ def entry_text(expr: sp.Expr) -> str:
     return sp.sstr(expr, order="none") if expr.is_Add else sp.sstr(expr)
 
 
-def display_form(problem: ProblemSpec, expr: sp.Basic) -> sp.Basic:
-    """For text display only: Craig's c1, s12 for cos/sin of sums of revolute angles, dotted rates."""
+def _craig_labels(problem: ProblemSpec, expr: sp.Basic) -> dict:
+    """cos/sin of sums of revolute angles -> Craig's c1, s12 symbols (none if a label would collide)."""
     robot = problem.robot
     index = {j.q: j.index for j in robot.joints if j.is_revolute}
+    if not index or robot.dof > 9:
+        return {}
     names = set(robot.symbols())
     mapping = {}
-    if index and robot.dof <= 9:
-        for f in expr.atoms(sp.sin, sp.cos):
-            terms = sp.Add.make_args(f.args[0])
-            if not all(t in index for t in terms):
-                continue
-            label = ("c" if f.func is sp.cos else "s") + "".join(str(index[t]) for t in sorted(terms, key=index.get))
-            if label in names:
-                mapping = {}
-                break  # the shorthand would collide with a real symbol: keep cos/sin
-            mapping[f] = sp.Symbol(label)
-    shown = expr.xreplace(mapping)
+    for f in expr.atoms(sp.sin, sp.cos):
+        terms = sp.Add.make_args(f.args[0])
+        if not all(t in index for t in terms):
+            continue
+        label = ("c" if f.func is sp.cos else "s") + "".join(str(index[t]) for t in sorted(terms, key=index.get))
+        if label in names:
+            return {}  # the shorthand would collide with a real symbol: keep cos/sin
+        mapping[f] = sp.Symbol(label)
+    return mapping
+
+
+def display_form(problem: ProblemSpec, expr: sp.Basic) -> sp.Basic:
+    """For text display only: Craig's c1, s12 for cos/sin of sums of revolute angles, dotted rates."""
     rename = {}
-    for j in robot.joints:
+    for j in problem.robot.joints:
         m = re.fullmatch(r"([A-Za-z]+?)_?(\d+)", j.variable)
         base, idx = (m.group(1), m.group(2)) if m else (j.variable, "")
         sub = f"_{idx}" if idx else ""
         rename[j.qd] = sp.Symbol(f"{base}dot{sub}")
         rename[j.qdd] = sp.Symbol(f"{base}ddot{sub}")
-    return shown.xreplace(rename)
-
-
-def _uses_shorthand(problem: ProblemSpec, matrices) -> bool:
-    return any(display_form(problem, m).atoms(sp.Symbol) - m.atoms(sp.Symbol) - _rate_display(problem) for m in matrices)
-
-
-def _rate_display(problem: ProblemSpec) -> set:
-    return set(display_form(problem, sp.Matrix([list(problem.robot.qd) + list(problem.robot.qdd)])).atoms(sp.Symbol))
+    return expr.xreplace(_craig_labels(problem, expr)).xreplace(rename)
 
 
 def _headline(problem: ProblemSpec, question: Question) -> str:
@@ -126,7 +122,7 @@ def solution_text(solution: Solution, *, shorthand: bool = True) -> str:
     lines = [f"{problem.title or problem.id} ({problem.id})"]
     if solution.values:
         lines.append("at " + ", ".join(f"{k} = {v}" for k, v in solution.values))
-    if shorthand and _uses_shorthand(problem, [m for _, m in solution.answers]):
+    if shorthand and any(_craig_labels(problem, m) for _, m in solution.answers):
         lines.append("notation: c1 = cos(theta1), s12 = sin(theta1 + theta2), ...; dots are time derivatives")
     for qid, matrix in solution.answers:
         q = problem.question(qid)

@@ -38,9 +38,6 @@ class Solution:
     answers: tuple[tuple[str, sp.ImmutableMatrix], ...]
     values: tuple[tuple[str, sp.Expr], ...] = ()
 
-    def question_ids(self) -> list[str]:
-        return [qid for qid, _ in self.answers]
-
 
 def parse_values(problem: ProblemSpec, assignments: Mapping[str, str]) -> dict[str, sp.Expr]:
     """Read ``NAME=VALUE`` assignments: VALUE is a number or an expression of constants (``pi/2``, ``90deg``)."""

@@ -82,12 +82,6 @@ def rot_x(angle) -> Rot:
     return ((ONE, ZERO, ZERO), (ZERO, c, -s), (ZERO, s, c))
 
 
-def rot_z(angle) -> Rot:
-    """Rotation about Z by ``angle``."""
-    c, s = sp.cos(angle), sp.sin(angle)
-    return ((c, -s, ZERO), (s, c, ZERO), (ZERO, ZERO, ONE))
-
-
 @dataclass(frozen=True)
 class Pose:
     """A rigid transform ^aT_b as rotation ^aR_b and origin ^aP_{b ORG}."""
