@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow test-all bench clean
+.PHONY: demo test test-slow test-all bench gallery clean
 
 $(STAMP): setup.cfg pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -44,6 +44,10 @@ test-all: $(STAMP)
 ## bench: the benchmarks in bench/, printing figures and ratios
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
+
+## gallery: the answer-key pictures of docs/keys.md (needs pdflatex, pdftoppm, chromium)
+gallery: $(STAMP)
+	$(BIN)/python docs/gallery.py
 
 clean:
 	rm -rf $(VENV) build dist cli/*.egg-info .pytest_cache
