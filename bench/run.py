@@ -1,8 +1,11 @@
 """robograde benchmarks: `make bench`. Prints figures and ratios; asserts nothing.
 
-Sections: engine (symbolic derivation, simplification, numeric evaluation),
-grading throughput, and per-student versions (variants: a varied class against the same
-class without variants). Timings are wall-clock medians on a shared machine; read
+Sections: engine (symbolic derivation, simplification, numeric evaluation), kernel (the
+compiled kernel against the numpy recursion, and Pinocchio when installed),
+grading throughput, start-up and the caches of `check` (startup), and per-student versions (variants: a varied class against the same
+class without variants), and the reader (reader: tokenising and parsing against the previous
+reader, and checking submissions whose entries are all distinct). Timings are wall-clock medians
+on a shared machine (the reader's: CPU time of one process); read
 them as orders of magnitude and ratios.
 """
 
@@ -104,10 +107,14 @@ def engine_section(quick: bool) -> None:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
-    parser.add_argument("--section", choices=["engine", "grading", "batch", "check", "variants", "all"], default="all")
+    parser.add_argument("--section", choices=["engine", "kernel", "grading", "batch", "check", "startup", "variants", "kinematics", "reader", "all"], default="all")
     args = parser.parse_args(argv)
     if args.section in ("engine", "all"):
         engine_section(args.quick)
+    if args.section in ("kernel", "all"):
+        import bench_kernel
+
+        bench_kernel.run(args.quick)
     if args.section in ("grading", "all"):
         import bench_grading
 
@@ -120,10 +127,22 @@ def main(argv=None) -> int:
         import bench_check
 
         bench_check.run(args.quick)
+    if args.section in ("startup", "all"):
+        import bench_startup
+
+        bench_startup.run(args.quick)
     if args.section in ("variants", "all"):
         import bench_variants
 
         bench_variants.run(args.quick)
+    if args.section in ("kinematics", "all"):
+        import bench_kinematics
+
+        bench_kinematics.run(args.quick)
+    if args.section in ("reader", "all"):
+        import bench_reader
+
+        bench_reader.run(args.quick)
     return 0
 
 

@@ -11,6 +11,8 @@ import pytest
 # The test run signs records and cache entries with a key of its own, never the user's
 # ~/.config/robograde/cache-key (subprocesses inherit it through the environment).
 os.environ.setdefault("ROBOGRADE_CACHE_KEY_FILE", os.path.join(tempfile.mkdtemp(prefix="robograde-test-key-"), "cache-key"))
+# ... and a cache folder of its own (check's default cache: references, proofs, remembered checks).
+os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="robograde-test-cache-")
 
 from robograde.spec import ProblemSpec
 

@@ -528,9 +528,9 @@ def test_latex_injections_are_refused_quickly_without_recursion(text, capfd):
 
 def test_long_latex_within_the_limits_is_read_without_recursion():
     text = " + ".join(r"\frac{1}{2} m_1 \dot\theta_1^2" for _ in range(3000))
-    start = time.perf_counter()
+    start = time.process_time()
     formula = read(text)
-    assert time.perf_counter() - start < 3
+    assert time.process_time() - start < 3
     assert sympy.expand(meaning(formula) - 1500 * m1 * t1d**2) == 0
     nested = "{" * 99 + "m_1" + "}" * 99  # 99 deep: within the limit of 100
     assert meaning(read(nested)) == m1

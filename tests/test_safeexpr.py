@@ -234,11 +234,11 @@ def test_evaluate_missing_value():
 
 def test_5000_term_sum():
     text = " + ".join(f"{'-' if k % 3 == 0 else ''}{1 + k % 4}*x{k % 50}" for k in range(5000))
-    start = time.perf_counter()
+    start = time.process_time()
     formula = parse_formula(text)
     expr = formula.to_sympy()
     value = formula.evaluate({f"x{k}": np.ones(8) for k in range(50)})
-    assert time.perf_counter() - start < 3
+    assert time.process_time() - start < 3
     assert len(expr.args) == 50
     assert value[0] == float(expr.subs({sympy.Symbol(f"x{k}"): 1 for k in range(50)}))
 
@@ -362,7 +362,9 @@ INJECTIONS = [
 
 
 def refuse(parse, text: str) -> tuple[FormulaError | None, float]:
-    """Parse text with eval, exec, compile, __import__ and os.system booby-trapped."""
+    """Parse text with eval, exec, compile, __import__ and os.system booby-trapped; also the CPU
+    seconds it took (this process's CPU time, not the wall clock, so other load cannot fail the
+    bound: it guards against a refusal that first does runaway work, not a performance target)."""
 
     def forbidden(*args, **kwargs):
         raise AssertionError("code was executed")
@@ -371,12 +373,12 @@ def refuse(parse, text: str) -> tuple[FormulaError | None, float]:
         for name in ("eval", "exec", "compile", "__import__"):
             traps.enter_context(patch.object(builtins, name, forbidden))
         traps.enter_context(patch.object(os, "system", forbidden))
-        start = time.perf_counter()
+        start = time.process_time()
         try:
             parse(text)
         except FormulaError as err:
-            return err, time.perf_counter() - start
-    return None, time.perf_counter() - start
+            return err, time.process_time() - start
+    return None, time.process_time() - start
 
 
 @pytest.mark.parametrize("text", INJECTIONS, ids=lambda s: s[:40])

@@ -542,9 +542,9 @@ def _laughs(width: int, depth: int, indent: str = "") -> list[str]:
 def test_alias_bomb_is_refused_quickly():
     # 12 references on each of 9 levels: 12**9 (5e9) "lol"s if expanded
     text = "\n".join(["notes:", *_laughs(12, 9, "  "), "title: *lol9"]) + "\n" + dump(one_link())
-    start = time.perf_counter()
+    start = time.process_time()
     error = assert_fails(text, "<top level>", "the YAML expands to more than 200,000 values")
-    assert time.perf_counter() - start < 2
+    assert time.process_time() - start < 2
     assert len(error.complaints) == 1
 
 

@@ -537,10 +537,10 @@ def test_long_implicit_products_need_no_recursion():
 
 def test_5000_term_sum_of_implicit_products():
     text = " + ".join(f"{1 + k % 4} x{k % 50} y" for k in range(5000))
-    start = time.perf_counter()
+    start = time.process_time()
     formula = read(text)
     expr = formula.to_sympy()
-    assert time.perf_counter() - start < 3
+    assert time.process_time() - start < 3
     assert len(expr.args) == 50 and formula.implicit
 
 

@@ -36,44 +36,57 @@ the CSV gradebook, feedback files and summaries.
 
 from __future__ import annotations
 
+import collections
 import difflib
-import errno
 import hashlib
-import hmac
 import json
 import multiprocessing
 import os
-import re
-import secrets
 import signal
 import stat
 import sys
 import threading
 import time
-from functools import lru_cache
 from dataclasses import dataclass, field, replace
 from multiprocessing.connection import wait
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
-import sympy as sp
-
-from . import __version__
-from .compare import REFERENCE_BUDGET, ProblemReference, Verdict
-from .engine import reference as reference_answer
-from .engine.answers import PoseError
+from .compare import ProblemReference, Verdict
 from .errors import ResourceLimitError, RobogradeError, SpecError, SubmissionError, format_path
 from .grade import QuestionResult, SubmissionResult, grade_submission
 from .limits import memory_limit, time_budget
 from .parse import Answer, Submission, read_submissions
+from .refcache import ReferenceCache, _prepare
 from .roster import LINK_REASON, SubmissionFile, discover_students, file_name, special_reason
-from .safeexpr import Limits, parse_formula
+from .signing import (
+    _MAX_JSON_BYTES,
+    KEY_ENV,
+    MAX_BYTES_PER_STUDENT,
+    MAX_FILES_PER_STUDENT,
+    MAX_NAME_BYTES,
+    SigningKey,
+    Unreadable,
+    _b,
+    _canonical,
+    _id_hash,
+    _open_regular,
+    clean_leftovers,
+    code_digest,
+    key_path,
+    read_regular,
+    safe_name,
+    signing_key,
+    write_atomic,
+)
 from .spec import ProblemSpec
 from .variants import require_secret, variant
 from .yamlio import YamlLimits
 
 __all__ = [
     "ClassRun",
+    "KEY_ENV",
+    "MAX_NAME_BYTES",
     "MAX_BYTES_PER_STUDENT",
     "MAX_FILES_PER_STUDENT",
     "ReferenceCache",
@@ -82,6 +95,7 @@ __all__ = [
     "SubmissionFile",
     "clean_leftovers",
     "code_digest",
+    "key_path",
     "read_regular",
     "refuse_inside",
     "signing_key",
@@ -102,117 +116,8 @@ __all__ = [
 PROBLEM_SUFFIXES = (".yaml", ".yml")
 MANIFEST = "students.json"
 
-#: What one student may hand in: submission files, and their bytes in all (beyond either, the
-#: student gets an unusable record saying so, and nothing of theirs is read).
-MAX_FILES_PER_STUDENT = 50
-MAX_BYTES_PER_STUDENT = 4 * 1024 * 1024
 #: The largest submission file read (a larger one is that file's error; the rest is graded).
 MAX_FILE_BYTES = YamlLimits().max_bytes
-#: The largest record or cache file read back.
-_MAX_JSON_BYTES = 64 * 1024 * 1024
-#: Environment variable naming the signing key file (tests, or a shared key for sharded runs).
-KEY_ENV = "ROBOGRADE_CACHE_KEY_FILE"
-
-
-def write_atomic(path: Path, text: str, durable: bool = False) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the new one, never half.
-
-    ``durable`` also flushes it to disk before the rename (for records a re-run relies on).
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8", newline="") as handle:
-        handle.write(text)
-        if durable:
-            handle.flush()
-            os.fsync(handle.fileno())
-    os.replace(tmp, path)
-
-
-_LEFTOVER = re.compile(r"^\..+\.(\d+)\.tmp$")
-
-
-def clean_leftovers(folder: str | os.PathLike) -> list[str]:
-    """Remove the temporary files :func:`write_atomic` left in ``folder`` when a run was killed
-    (``.NAME.PID.tmp`` of a process that no longer runs); returns their names."""
-    removed = []
-    try:
-        entries = list(os.scandir(folder))
-    except OSError:
-        return removed
-    for e in entries:
-        m = _LEFTOVER.match(e.name)
-        if not m:
-            continue
-        pid = int(m.group(1))
-        if pid != os.getpid():
-            try:
-                os.kill(pid, 0)
-                continue  # a live process may still rename it
-            except ProcessLookupError:
-                pass
-            except (PermissionError, OverflowError, OSError):
-                continue
-        try:
-            if e.is_file(follow_symlinks=False) or e.is_symlink():
-                os.unlink(e.path)
-                removed.append(e.name)
-        except OSError:
-            pass
-    return sorted(removed)
-
-
-class Unreadable(Exception):
-    """A file the parent process will not read, and why (one line)."""
-
-
-_READ_FLAGS = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0)
-
-
-def _open_regular(path: str | os.PathLike, max_bytes: int, *, follow: bool = False, owned: bool = False):
-    """An open binary file for ``path``, checked on the descriptor: a regular file (opened
-    without following a final symbolic link, and without blocking on a FIFO) of at most
-    ``max_bytes`` bytes (and owned by this user, with ``owned``); else :class:`Unreadable`."""
-    flags = _READ_FLAGS | (0 if follow else getattr(os, "O_NOFOLLOW", 0))
-    try:
-        fd = os.open(path, flags)
-    except OSError as exc:
-        if exc.errno == errno.ELOOP and not follow:
-            raise Unreadable("a symbolic link, not followed") from None
-        raise Unreadable(f"cannot be read: {exc.strerror or exc}") from None
-    try:
-        info = os.fstat(fd)
-        handle = os.fdopen(fd, "rb") if stat.S_ISREG(info.st_mode) else None
-    except BaseException:
-        os.close(fd)
-        raise
-    if handle is None:
-        os.close(fd)
-        raise Unreadable("a folder" if stat.S_ISDIR(info.st_mode) else special_reason(info.st_mode))
-    try:
-        if not stat.S_ISREG(info.st_mode):
-            raise Unreadable("a folder" if stat.S_ISDIR(info.st_mode) else special_reason(info.st_mode))
-        if info.st_size > max_bytes:
-            raise Unreadable(f"file is {info.st_size:,} bytes; the limit is {max_bytes:,}")
-        if owned and hasattr(os, "geteuid") and info.st_uid != os.geteuid():
-            raise Unreadable("not owned by you")
-    except BaseException:
-        handle.close()
-        raise
-    return handle
-
-
-def read_regular(path: str | os.PathLike, max_bytes: int, *, follow: bool = False, owned: bool = False) -> bytes:
-    """The bytes of a regular file of at most ``max_bytes`` bytes (see :func:`_open_regular`);
-    never more than ``max_bytes + 1`` bytes are read, whatever the file is."""
-    with _open_regular(path, max_bytes, follow=follow, owned=owned) as handle:
-        try:
-            data = handle.read(max_bytes + 1)
-        except OSError as exc:
-            raise Unreadable(f"cannot be read: {exc.strerror or exc}") from None
-    if len(data) > max_bytes:
-        raise Unreadable(f"file is more than {max_bytes:,} bytes (it grew while read)")
-    return data
 
 
 def _content_digest(path: str | os.PathLike, max_bytes: int) -> str:
@@ -234,11 +139,6 @@ def _content_digest(path: str | os.PathLike, max_bytes: int) -> str:
     return h.hexdigest()
 
 
-def _b(text: str) -> bytes:
-    """Text as bytes for a hash, whatever it holds (a lone surrogate too)."""
-    return text.encode("utf-8", "surrogatepass")
-
-
 def refuse_inside(submissions: str | os.PathLike, **folders: str | os.PathLike | None) -> None:
     """Refuse robograde's own folders (``out=``, ``cache=``) inside the class folder: what a
     student hands in could then pose as records or cached reference answers."""
@@ -254,112 +154,6 @@ def refuse_inside(submissions: str | os.PathLike, **folders: str | os.PathLike |
                 f"is inside the --submissions folder {os.fspath(submissions)}, where a student's files could pose as "
                 f"robograde's {'cached reference answers' if option == 'cache' else 'records'}; {hint}",
             )
-
-
-# --------------------------------------------------------------------------- robograde's code and the signing key
-
-
-@lru_cache(maxsize=1)
-def code_digest() -> str:
-    """sha256 of robograde's own source files (computed once per process): records and cached
-    references are only reused by the very code that made them."""
-    package = Path(__file__).resolve().parent
-    h = hashlib.sha256(f"robograde {__version__}".encode())
-    for f in sorted(package.rglob("*.py")):
-        h.update(b"\x00" + _b(f.relative_to(package).as_posix()) + b"\x00")
-        try:
-            h.update(f.read_bytes())
-        except OSError as exc:
-            h.update(_b(str(exc)))
-    return h.hexdigest()
-
-
-@dataclass(frozen=True)
-class SigningKey:
-    """The key that signs records and cache entries (HMAC-SHA256). ``persistent``: kept in a file
-    (:func:`key_path`), so later runs can verify; otherwise a key for this process only, and
-    ``warning`` says why."""
-
-    key: bytes = field(repr=False)
-    persistent: bool
-    warning: str | None = None
-
-    def sign(self, data: bytes) -> str:
-        return hmac.new(self.key, data, hashlib.sha256).hexdigest()
-
-    def verify(self, data: bytes, signature) -> bool:
-        return isinstance(signature, str) and hmac.compare_digest(self.sign(data), signature)
-
-
-def key_path() -> Path:
-    """Where the signing key is kept: ``$ROBOGRADE_CACHE_KEY_FILE``, else
-    ``$XDG_CONFIG_HOME/robograde/cache-key`` (``~/.config/robograde/cache-key``)."""
-    env = os.environ.get(KEY_ENV)
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CONFIG_HOME") or os.path.join(os.path.expanduser("~"), ".config")
-    return Path(base) / "robograde" / "cache-key"
-
-
-_KEYS: dict[str, SigningKey] = {}
-
-
-def signing_key() -> SigningKey:
-    """This user's signing key, created (0600, in a 0700 folder) on first use."""
-    path = key_path()
-    if str(path) not in _KEYS:
-        _KEYS[str(path)] = _load_key(path)
-    return _KEYS[str(path)]
-
-
-def _create_key(path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0), 0o600)
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(secrets.token_hex(32) + "\n")
-            handle.flush()
-            os.fsync(handle.fileno())
-        try:
-            os.link(tmp, path)  # atomic, and never replaces a key another run just made
-        except FileExistsError:
-            pass
-    finally:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-
-
-def _load_key(path: Path) -> SigningKey:
-    problem = None
-    try:
-        try:
-            data = read_regular(path, 4096, owned=True)
-        except Unreadable:
-            if os.path.lexists(path):
-                raise
-            _create_key(path)
-            data = read_regular(path, 4096, owned=True)
-        mode = os.lstat(path).st_mode
-        if mode & 0o077:
-            problem = f"can be read or written by other users (run chmod 600 {path})"
-        elif len(data.strip()) < 32:
-            problem = "is too short (delete it: a new one is made)"
-    except Unreadable as exc:
-        problem = str(exc)
-    except OSError as exc:
-        problem = f"cannot be created: {exc.strerror or exc}"
-    if problem is not None:
-        warning = (f"robograde's signing key {path} {problem}; the reference cache is not used and this run's records "
-                   f"will be regraded by the next run (set {KEY_ENV} to use another key file)")
-        return SigningKey(secrets.token_bytes(32), False, warning)
-    return SigningKey(data.strip(), True)
-
-
-def _canonical(data: dict, without: str = "signature") -> bytes:
-    return json.dumps({k: v for k, v in data.items() if k != without}, sort_keys=True, separators=(",", ":"), ensure_ascii=True).encode()
 
 
 def sign_record(record: dict, key: SigningKey) -> dict:
@@ -420,136 +214,7 @@ def select_shard(students: Sequence[tuple[str, tuple[str, ...]]], shard: tuple[i
     return [s for s in students if int(hashlib.sha256(s[0].encode()).hexdigest(), 16) % n == k - 1]
 
 
-# --------------------------------------------------------------------------- reference cache
-
-
-class ReferenceCache:
-    """Exact reference answers on disk, one JSON file per problem content and robograde code.
-
-    An entry's name is a hash of robograde's code (:func:`code_digest`) and the problem file's
-    content, and the entry is signed with the user's key (:func:`signing_key`, kept outside the
-    cache folder): an entry anyone else wrote (an all-zero "reference" that would give an
-    all-zero submission full marks), an entry of other code or another problem, a damaged
-    entry, a link or a special file are all a miss, and the reference is derived again. A cache
-    folder that other users can write to, or that is not the user's, is not used at all
-    (``warnings`` says so); nor is any cache when the key cannot be kept.
-    """
-
-    def __init__(self, folder: str | os.PathLike | None, key: SigningKey | None = None):
-        self.key = key or signing_key()
-        self.warnings: list[str] = []
-        self.folder = Path(folder) if folder else None
-        if self.folder is not None:
-            if not self.key.persistent:
-                self.warnings.append(self.key.warning or "no signing key; the reference cache is not used")
-                self.folder = None
-            else:
-                problem = _unsafe_folder(self.folder)
-                if problem:
-                    self.warnings.append(f"the reference cache folder {self.folder} {problem}; it is not used "
-                                         "(references are derived again; give --cache a folder of your own)")
-                    self.folder = None
-        if self.folder is not None:
-            clean_leftovers(self.folder)
-
-    def _path(self, problem: ProblemSpec) -> Path | None:
-        if self.folder is None:
-            return None
-        return self.folder / f"{safe_name(problem.id)}-{self._key(problem)[:32]}.json"
-
-    @staticmethod
-    def _key(problem: ProblemSpec) -> str:
-        return hashlib.sha256(f"{code_digest()}\x00{problem.digest}".encode()).hexdigest()
-
-    def _read(self, path: Path, problem: ProblemSpec) -> dict | None:
-        """The entry's exact answers, or None (a miss) unless it is ours, intact and for this problem and code."""
-        try:
-            data = json.loads(read_regular(path, _MAX_JSON_BYTES, owned=True).decode("utf-8"))
-        except (Unreadable, ValueError):
-            return None
-        if not (
-            isinstance(data, dict) and self.key.verify(_canonical(data), data.get("signature"))
-            and data.get("key") == self._key(problem) and data.get("problem") == problem.id
-            and isinstance(data.get("answers"), dict)
-        ):
-            return None
-        symbols = problem.robot.symbols()
-        try:
-            exact = {
-                qid: sp.ImmutableMatrix([[_read_cached(e, symbols) for e in row] for row in rows])
-                for qid, rows in data["answers"].items()
-            }
-        except (ValueError, TypeError, KeyError, RobogradeError):
-            return None
-        if set(exact) != {q.id for q in problem.questions}:
-            return None
-        return exact
-
-    def reference(self, problem: ProblemSpec) -> tuple[ProblemReference, bool]:
-        """The problem's reference (from the cache when present) and whether it came from the cache."""
-        path = self._path(problem)
-        if path is not None:
-            exact = self._read(path, problem)
-            if exact is not None:
-                return ProblemReference(problem, exact=exact), True
-        exact = {}
-        for q in problem.questions:
-            with time_budget(REFERENCE_BUDGET, f"deriving the reference answer to {problem.id}:{q.id}"):
-                try:
-                    exact[q.id] = reference_answer(problem.robot, q)
-                except PoseError as exc:  # a numeric question's pose lacks a value: the problem file's error
-                    raise exc.located(problem.source) from None
-        if path is not None:
-            answers = {qid: [[sp.sstr(m[r, c]) for c in range(m.shape[1])] for r in range(m.shape[0])] for qid, m in exact.items()}
-            entry = {"problem": problem.id, "problem_sha256": problem.digest, "key": self._key(problem),
-                     "version": __version__, "answers": answers}
-            entry["signature"] = self.key.sign(_canonical(entry))
-            try:
-                write_atomic(path, json.dumps(entry))
-            except OSError as exc:
-                self.warnings.append(f"could not write the reference cache entry {path}: {exc.strerror or exc}")
-        return ProblemReference(problem, exact=exact), False
-
-
-def _unsafe_folder(folder: Path) -> str | None:
-    """Why a folder must not hold the reference cache (created 0700 when missing), or None."""
-    try:
-        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
-        info = os.stat(folder)
-    except OSError as exc:
-        return f"cannot be created or used ({exc.strerror or exc})"
-    if not stat.S_ISDIR(info.st_mode):
-        return "is not a folder"
-    if hasattr(os, "geteuid") and info.st_uid != os.geteuid():
-        return "is not owned by you"
-    if info.st_mode & 0o022:
-        return f"can be written by other users (mode {stat.filemode(info.st_mode)}; run chmod go-w on it)"
-    return None
-
-
-_CACHE_LIMITS = Limits(max_chars=50_000_000, max_tokens=20_000_000, max_depth=10_000, max_int_digits=400, max_exponent=10_000)
-
-
-def _read_cached(text: str, symbols) -> sp.Expr:
-    """Read back a cached reference entry with the same whitelist parser (no eval, even of our own files)."""
-    return parse_formula(text, limits=_CACHE_LIMITS).to_sympy(symbols, exact=True)
-
-
 # --------------------------------------------------------------------------- one student
-
-
-def _prepare(qref) -> None:
-    """Compute before the workers fork what every worker would otherwise compute for itself:
-    the likely-mistake alternatives and the normal forms of small reference entries."""
-    qref.alternatives  # noqa: B018 (a cached property)
-    for r in range(qref.shape[0]):
-        for c in range(qref.shape[1]):
-            if sp.count_ops(qref.exact[r, c]) <= 500:
-                try:
-                    with time_budget(1.0, "preparing a reference"):
-                        qref.normal(r, c)
-                except (ResourceLimitError, sp.PolynomialError):
-                    pass
 
 
 def _file_token(path, size_limit: int) -> tuple[str, int]:
@@ -927,12 +592,53 @@ def _failed_record(
 
 
 @dataclass(frozen=True)
+class RecordStore:
+    """Where and how a run's records are written: each with the fingerprint its student's files
+    give, the problems' digests and the student's versions, signed, atomically and durably
+    (flushed to disk before the rename). The workers write their own students' records with it
+    (in parallel: a record's fsync costs milliseconds); the parent only the records it makes
+    itself (unusable files, a crashed or stopped worker), and syncs the folder (:meth:`sync`)
+    so the renames are on disk too."""
+
+    folder: Path
+    key: SigningKey = field(repr=False)
+    fingerprints: dict
+    hashes: dict
+    versions: dict
+
+    def write(self, record: dict) -> None:
+        student = record["student"]
+        record["fingerprint"] = self.fingerprints[student]
+        record["problem_sha256"] = self.hashes
+        for pid, info in self.versions.get(student, {}).items():  # also when the student could not be graded
+            if pid in record["problems"]:
+                record["problems"][pid]["variant"] = info
+        signed = sign_record(record, self.key)
+        write_atomic(record_path(self.folder, student), json.dumps(signed, sort_keys=True, indent=1), durable=True)
+
+    def sync(self) -> None:
+        """fsync the records folder: the renames of the records written so far are durable."""
+        try:
+            fd = os.open(self.folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+        except OSError:
+            return
+        try:
+            os.fsync(fd)
+        except OSError:  # a file system that cannot sync a folder: the records themselves are synced
+            pass
+        finally:
+            os.close(fd)
+
+
+@dataclass(frozen=True)
 class _Settings:
     time_limit: float | None
     memory_bytes: int | None
     symbolic_budget: float | None
     render: Render
     secret: bytes | None = field(default=None, repr=False)
+    #: the workers write their records themselves with it (None: they send them to the parent)
+    store: RecordStore | None = None
 
 
 _PR_SET_PDEATHSIG = 1
@@ -989,9 +695,23 @@ def _worker(conn, problems, references, settings: _Settings, parent: int | None 
             reason = f"internal error: {type(exc).__name__}: {exc}"
             record = _failed_record(student, files, problems, "invalid", reason, settings.render)
         try:
-            conn.send(record)
+            conn.send(_handed_over(record, settings.store))
         except MemoryError:
-            conn.send(_failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render))
+            record = _failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render)
+            conn.send(_handed_over(record, settings.store))
+
+
+def _handed_over(record: dict, store: RecordStore | None) -> tuple:
+    """A worker's message to its parent for a graded student: ``("done", student)`` once the worker
+    has written the record itself, or ``("record", record)`` for the parent to write (no store, or
+    writing failed here: the parent tries again and reports the error when it fails there too)."""
+    if store is not None:
+        try:
+            store.write(record)
+            return ("done", record["student"])
+        except OSError:
+            pass
+    return ("record", record)
 
 
 #: A worker's message to its parent that it starts a new time-limited step.
@@ -1000,13 +720,26 @@ _STEP = ("step",)
 HARD_LIMIT_FACTOR = 1.1
 
 
+#: Tasks sent ahead to a worker beyond the one it grades, so it never waits for the parent between
+#: students (while enough students are left that the others are not kept waiting at the end).
+QUEUED_PER_WORKER = 2
+#: A records-folder fsync after this many records written by the workers (and one at the end).
+SYNC_EVERY = 256
+
+
 class _Pool:
-    """Worker processes with a hard deadline per task; a dead or stuck worker is replaced."""
+    """Worker processes with a hard deadline per step of a task; a dead or stuck worker is replaced.
+
+    Each worker is sent up to 1 + :data:`QUEUED_PER_WORKER` tasks at a time and grades them in
+    order; the first of them (``tasks[0]``) is the one it works on, so a crash or a stopped step
+    is that student's, and the tasks queued behind it go to the next worker free.
+    """
 
     def __init__(self, jobs: int, problems, references, settings: _Settings):
         self.ctx = multiprocessing.get_context("fork")
         self.args = (problems, references, settings)
         self.render = settings.render
+        self.store = settings.store
         # a step (reading a file, grading a problem) runs under the in-process alarm at time_limit; one
         # stuck where the alarm cannot reach (a long C call) is stopped here, 10% later
         self.hard_limit = None if settings.time_limit is None else HARD_LIMIT_FACTOR * settings.time_limit
@@ -1017,61 +750,101 @@ class _Pool:
         proc = self.ctx.Process(target=_worker, args=(child, *self.args, os.getpid()), daemon=True)
         proc.start()
         child.close()
-        return {"proc": proc, "conn": parent, "task": None, "since": 0.0}
+        return {"proc": proc, "conn": parent, "tasks": collections.deque(), "since": 0.0}
 
-    def run(self, tasks: list, on_record: Callable[[dict], None], problems) -> None:
-        queue = list(tasks)
-        busy = 0
+    def _fill(self, queue: collections.deque) -> None:
+        """Send tasks to the workers: up to 1 + QUEUED_PER_WORKER each while many are left, one each
+        at the end (so no student waits behind a slow one while another worker is idle)."""
+        depth = 1 + QUEUED_PER_WORKER if len(queue) >= 2 * len(self.workers) * (1 + QUEUED_PER_WORKER) else 1
+        for i, w in enumerate(self.workers):
+            if queue and not w["tasks"] and not w["proc"].is_alive():  # died idle (the OOM killer): a new one
+                self.workers[i] = w = self._replace(w)
+            while queue and len(w["tasks"]) < depth:
+                task = queue.popleft()
+                if not w["tasks"]:
+                    w["since"] = time.monotonic()
+                w["tasks"].append(task)
+                try:
+                    w["conn"].send(task)
+                except (OSError, ValueError):  # the worker died idle: the loop finds it (its sentinel) and hands the task on
+                    break
+
+    def run(self, tasks: list, on_record: Callable[[dict], None], problems,
+            on_done: Callable[[str], None] | None = None) -> None:
+        """Grade ``tasks``; each record the parent has to write goes to ``on_record``, and each
+        student whose record a worker wrote itself to ``on_done``."""
+        queue = collections.deque(tasks)
+        written = 0
         try:
-            while queue or busy:
-                for w in self.workers:
-                    if w["task"] is None and queue:
-                        w["task"] = queue.pop(0)
-                        w["since"] = time.monotonic()
-                        w["conn"].send(w["task"])
-                        busy += 1
-                waitables = [w["conn"] for w in self.workers if w["task"] is not None]
-                waitables += [w["proc"].sentinel for w in self.workers if w["task"] is not None]
+            while queue or any(w["tasks"] for w in self.workers):
+                self._fill(queue)
+                busy = [w for w in self.workers if w["tasks"]]
+                waitables = [w["conn"] for w in busy] + [w["proc"].sentinel for w in busy]
                 timeout = 1.0
-                if self.hard_limit:
-                    busy_since = [w["since"] for w in self.workers if w["task"] is not None]
-                    if busy_since:
-                        timeout = min(1.0, max(0.01, min(busy_since) + self.hard_limit - time.monotonic()))
+                if self.hard_limit and busy:
+                    timeout = min(1.0, max(0.01, min(w["since"] for w in busy) + self.hard_limit - time.monotonic()))
                 ready = wait(waitables, timeout=timeout)
                 for i, w in enumerate(self.workers):
-                    if w["task"] is None:
+                    if not w["tasks"]:
                         continue
-                    student, files, _ = w["task"]
+                    intact = True
+                    if w["conn"] in ready or w["proc"].sentinel in ready:
+                        intact, done = self._receive(w, on_record, on_done)
+                        written += done
+                    if not w["tasks"]:
+                        continue
+                    student, files, _ = w["tasks"][0]
                     record = None
-                    if w["conn"] in ready:
-                        try:
-                            record = w["conn"].recv()
-                        except (EOFError, OSError):
-                            record = None
-                        if record == _STEP:  # the worker starts another step: its clock restarts
-                            w["since"] = time.monotonic()
-                            continue
-                    if record is None and (w["proc"].sentinel in ready or not w["proc"].is_alive()):
+                    if not intact or w["proc"].sentinel in ready or not w["proc"].is_alive():
                         w["proc"].join(5)
                         code = w["proc"].exitcode
                         record = _failed_record(student, files, problems, "invalid", f"the grading worker crashed (exit status {code})", self.render)
                         record["retry"] = True  # a crash (or the OOM killer) says nothing about the work: grade again next run
-                        self.workers[i] = w = self._replace(w)
-                    elif record is None and self.hard_limit and time.monotonic() - w["since"] > self.hard_limit:
+                    elif self.hard_limit and time.monotonic() - w["since"] > self.hard_limit:
                         record = _failed_record(student, files, problems, "timeout",
                                                 f"one step took longer than {self.hard_limit:g} s (the time limit "
                                                 f"{self.hard_limit / HARD_LIMIT_FACTOR:g} s, plus 10%) and was stopped",
                                                 self.render)
                         record["retry"] = True
-                        self.workers[i] = w = self._replace(w)
                     if record is not None:
-                        w["task"] = None
-                        busy -= 1
+                        w["tasks"].popleft()
+                        queue.extendleft(reversed(w["tasks"]))  # not started: graded by the next worker free
+                        self.workers[i] = self._replace(w)
                         on_record(record)
+                if self.store is not None and written >= SYNC_EVERY:
+                    self.store.sync()
+                    written = 0
         except BaseException:  # interrupted (Ctrl-C, SIGTERM) or failed: stop the workers now
             self.close(now=True)
             raise
         self.close()
+        if self.store is not None:
+            self.store.sync()
+
+    def _receive(self, w, on_record: Callable[[dict], None], on_done: Callable[[str], None] | None) -> tuple[bool, int]:
+        """Take every message waiting from worker ``w``: a step starts (its clock restarts), a record
+        was written (the next task starts), or a record to write. Returns (whether the pipe is
+        intact, how many records the worker wrote)."""
+        done = 0
+        while w["tasks"]:
+            try:
+                if not w["conn"].poll():
+                    return True, done
+                message = w["conn"].recv()
+            except (EOFError, OSError):
+                return False, done
+            w["since"] = time.monotonic()
+            if message == _STEP:
+                continue
+            w["tasks"].popleft()
+            kind, payload = message
+            if kind == "done":
+                done += 1
+                if on_done:
+                    on_done(payload)
+            else:
+                on_record(payload)
+        return True, done
 
     def _replace(self, w):
         w["proc"].kill()
@@ -1114,10 +887,6 @@ class ClassRun:
     warnings: tuple[str, ...] = ()
 
 
-def _id_hash(student: str) -> str:
-    return hashlib.sha256(_b(student)).hexdigest()[:8]
-
-
 def record_path(records: Path, student: str) -> Path:
     return records / f"{safe_name(student)}-{_id_hash(student)}.json"
 
@@ -1131,23 +900,6 @@ def _is_record(data) -> bool:
         and isinstance(data.get("errors"), list)
         and all(isinstance(p, dict) and isinstance(p.get("result"), dict) for p in data["problems"].values())
     )
-
-
-#: The longest file name (in UTF-8 bytes) :func:`safe_name` gives; room is left for suffixes.
-MAX_NAME_BYTES = 100
-
-
-def safe_name(student: str) -> str:
-    """A file name for a student id: letters, digits, '-', '_' and '.' kept, and never a path.
-
-    A long id is cut to :data:`MAX_NAME_BYTES` bytes with a hash of the whole id appended, so
-    the record and feedback file names stay far below the 255 bytes file systems allow.
-    """
-    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in student).lstrip(".") or "_"
-    raw = safe.encode("utf-8")
-    if len(raw) > MAX_NAME_BYTES:
-        safe = raw[: MAX_NAME_BYTES - 9].decode("utf-8", "ignore") + "-" + _id_hash(student)
-    return safe
 
 
 def _read_json(path: Path):
@@ -1314,17 +1066,14 @@ def grade_class(
     write_manifest(out, fingerprints, manifest)
     removed = remove_stale_records(records, fingerprints)
 
-    def store(record: dict) -> None:
-        record["fingerprint"] = fingerprints[record["student"]]
-        record["problem_sha256"] = hashes
-        for pid, info in versions.get(record["student"], {}).items():  # also when the student could not be graded
-            if pid in record["problems"]:
-                record["problems"][pid]["variant"] = info
-        signed = sign_record(record, key)
-        write_atomic(record_path(records, record["student"]), json.dumps(signed, sort_keys=True, indent=1), durable=True)
+    store = RecordStore(records, key, fingerprints, hashes, versions)
 
     def on_record(record: dict) -> None:
-        store(record)
+        store.write(record)
+        if progress:
+            progress(1)
+
+    def on_done(student: str) -> None:  # a worker wrote the record
         if progress:
             progress(1)
 
@@ -1355,8 +1104,10 @@ def grade_class(
             _prepare(references[pid].question(q.id))
     warnings += [w for w in cache.warnings if w not in warnings]
 
-    settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget, render, secret)
+    settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget, render, secret, store)
     if todo:
         workers = min(jobs or os.cpu_count() or 1, len(todo))
-        _Pool(workers, problems, references, settings).run(todo, on_record, problems)
+        _Pool(workers, problems, references, settings).run(todo, on_record, problems, on_done)
+    else:
+        store.sync()
     return ClassRun(len(todo) + len(unusable), reused, from_cache, time.monotonic() - start, records, removed, tuple(warnings))

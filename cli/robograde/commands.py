@@ -15,21 +15,21 @@ import os
 import signal
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from . import __version__
-from .batch import MAX_BYTES_PER_STUDENT, MAX_FILES_PER_STUDENT
-from .compare import ProblemReference
-from .engine.answers import PoseError
-from .errors import RobogradeError, error_data
+from .errors import PackGivenError, RobogradeError, error_data
 from .escape import printable
-from .grade import check_file
-from .gradebook import accounting_lines, grade_and_report, merge_outputs, plural, totals
-from .report import result_json, result_text, solution_json, solution_latex, solution_text, solution_yaml, template_yaml
-from .solving import parse_values, solve
-from .spec import ProblemSpec
-from .variants import load_secret, variant
+from .memo import CheckMemo, CheckOutput
+from .signing import MAX_BYTES_PER_STUDENT, MAX_FILES_PER_STUDENT
+
+if TYPE_CHECKING:
+    from .spec import ProblemSpec
+
+# The library (sympy and numpy, most of a check's start-up) is imported inside the commands that
+# use it: `--help` and a remembered check never load it. Keep imports here to light modules.
 
 __all__ = ["main", "cli"]
 
@@ -48,6 +48,9 @@ def reports_errors(command):
         try:
             return command(*args, **kwargs)
         except RobogradeError as exc:
+            if isinstance(exc, PackGivenError) and exc.command is None:  # a pack where a problem file is needed
+                context = click.get_current_context(silent=True)
+                exc = PackGivenError(exc.source, context.info_name if context is not None else None)
             error = InputError(printable(str(exc), multiline=True))  # messages may quote a submission
             error.exit_code = exc.exit_code
             raise error from None
@@ -82,6 +85,8 @@ def _secret_file(command):
 
 def _version(spec: ProblemSpec, student: str | None, secret_file: str | None) -> ProblemSpec:
     """The problem to work on: ``student``'s version of a varied problem (said on stderr), else the problem."""
+    from .variants import load_secret, variant
+
     if student is None:
         if spec.variation:
             names = ", ".join(p.name for p in spec.variation)
@@ -117,6 +122,15 @@ def cli():
 @reports_errors
 def solve_command(problem, questions, fmt, at, budget, fragment, student, secret_file):
     """Print the answer key of PROBLEM (a problem YAML file)."""
+    from .engine.answers import PoseError
+    from .pack import NO_KEY, is_pack
+    from .report import solution_json, solution_latex, solution_text, solution_yaml
+    from .solving import parse_values, solve
+    from .spec import ProblemSpec
+
+    if is_pack(problem):
+        raise InputError(f"{printable(problem)}: {NO_KEY} (a sealed pack holds values at its points, never the answers; "
+                         "solve needs the problem file)")
     spec = _version(ProblemSpec.from_file(problem), student, secret_file)
     try:
         solution = solve(spec, list(questions) or None, parse_values(spec, _assignments(at)), budget=budget)
@@ -139,35 +153,109 @@ def solve_command(problem, questions, fmt, at, budget, fragment, student, secret
 @click.option("--color/--no-color", default=None, help="Colour the text report (default: when on a terminal).")
 @click.option("--student", metavar="ID", help="Grade against this student's version of a varied problem "
               "[default: the submission's student: key].")
+@click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None,
+              help="Cache folder: reference answers, proof outcomes and remembered checks [default: ~/.cache/robograde].")
+@click.option("--no-cache", is_flag=True, help="Derive and decide everything again; read and write no cache.")
 @_secret_file
 @reports_errors
-def check_command(problem, submission, fmt, reveal, color, student, secret_file):
-    """Check SUBMISSION against PROBLEM. Exit 0 when all correct, 1 when not, 2 on unusable input.
+def check_command(problem, submission, fmt, reveal, color, student, cache_dir, no_cache, secret_file):
+    """Check SUBMISSION against PROBLEM (a problem file, or a sealed pack from `robograde seal`).
+    Exit 0 when all correct, 1 when not, 2 on unusable input.
 
     A problem that varies per student is checked against one student's version (--student, else
-    the submission's student: key), drawn with the course secret; the report says whose.
+    the submission's student: key), drawn with the course secret; the report says whose. A check
+    of files checked before with the same options prints what it printed then, from the cache.
     """
+    use_color = sys.stdout.isatty() if color is None else color
+    memo = CheckMemo.open(None if no_cache else cache_dir or _default_cache())
+    options = {"fmt": fmt, "reveal": reveal, "color": use_color, "student": student}
+    key = memo.key(problem, submission, secret_file=secret_file, **options)
+    output = memo.get(key)
+    if output is None:
+        output = _check_output(problem, submission, fmt, reveal, use_color, student, secret_file, memo.store.folder)
+        if output.lasting and memo.key(problem, submission, secret_file=secret_file, **options) == key:
+            memo.put(key, output)  # (not when a file changed while it was checked)
+    for line in [f"warning: {w}" for w in memo.warnings] + list(output.notes):
+        click.echo(line, err=True)
+    if output.stdout:
+        click.echo(output.stdout, nl=False, color=use_color)
+    if output.error is not None:
+        error = InputError(output.error)
+        error.exit_code = output.exit_code
+        raise error
+    sys.exit(output.exit_code)
+
+
+def _check_output(problem, submission, fmt, reveal, use_color, student, secret_file, cache_dir) -> CheckOutput:
+    """What `check` prints, computed (not ``lasting`` when it must not be remembered: a timeout)."""
+    from .compare import ProblemReference
+    from .errors import ResourceLimitError
+    from .grade import check_file
+    from .pack import check_pack, is_pack, read_pack
+    from .refcache import ReferenceCache
+    from .report import result_json, result_text
+    from .spec import ProblemSpec
+    from .variants import load_secret
+
+    notes = []  # what it says on stderr besides an error (remembered with the output)
     try:
-        spec = ProblemSpec.from_file(problem, submission=submission)
-        reference = ProblemReference(spec) if fmt == "html" else None  # the page renders revealed entries from it
-        result = check_file(spec, submission, reveal=reveal, reference=reference, student=student,
-                            secret=load_secret(secret_file) if spec.variation else None)
-        if reference is not None and result.variant is not None:  # the version's reference (kept by the problem's)
-            reference = reference.specialise(result.variant.problem, result.variant.values)
+        if is_pack(problem):  # a sealed pack (robograde seal): graded at its points, nothing revealed
+            reference, result = None, check_pack(read_pack(problem), submission, student=student)
+            if reveal:
+                notes.append("note: --reveal has no effect with a sealed pack: it holds no answers to show")
+        else:
+            spec = ProblemSpec.from_file(problem, submission=submission)
+            if cache_dir is not None:  # the same reference cache (and proof store) as grade's
+                cache = ReferenceCache(cache_dir)
+                reference = cache.reference(spec)[0]
+                for warning in cache.warnings:
+                    click.echo(f"warning: {warning}", err=True)
+            else:  # an html page renders revealed entries from it
+                reference = ProblemReference(spec) if fmt == "html" else None
+            result = check_file(spec, submission, reveal=reveal, reference=reference, student=student,
+                                secret=load_secret(secret_file) if spec.variation else None)
+            if reference is not None and result.variant is not None:  # the version's reference (kept by the problem's)
+                reference = reference.specialise(result.variant.problem, result.variant.values)
     except RobogradeError as exc:
-        if fmt == "json":  # tools get something to read on stdout, people the message on stderr
-            click.echo(error_json(exc), nl=False)
-        raise
+        # tools get something to read on stdout (json), people the message on stderr
+        return CheckOutput(error_json(exc) if fmt == "json" else "", printable(str(exc), multiline=True), exc.exit_code,
+                           tuple(notes), lasting=not isinstance(exc, ResourceLimitError))
     if fmt == "json":
-        click.echo(result_json(result), nl=False)
+        text = result_json(result)
     elif fmt == "html":
         from .html import result_page
 
-        click.echo(result_page(result, reference=reference, reveal=reveal), nl=False)
+        text = result_page(result, reference=reference, reveal=reveal)
     else:
-        use_color = sys.stdout.isatty() if color is None else color
-        click.echo(result_text(result, color=use_color), nl=False, color=use_color)
-    sys.exit(0 if result.all_correct else 1)
+        text = result_text(result, color=use_color)
+    return CheckOutput(text, None, 0 if result.all_correct else 1, tuple(notes))
+
+
+@cli.command("seal")
+@click.argument("problem", type=click.Path(dir_okay=False))
+@click.option("--output", "-o", required=True, type=click.Path(dir_okay=False, writable=True),
+              help="The pack to write (e.g. hw4.rgpack; a name ending in .gz is gzip-compressed).")
+@click.option("--student", metavar="ID", help="Seal this student's version of a varied problem.")
+@_secret_file
+@reports_errors
+def seal_command(problem, output, student, secret_file):
+    """Write a sealed self-check pack of PROBLEM: `check PACK ANSWERS` works without the answer key.
+
+    The pack holds the problem's notation and the correct answers' values at its own sample
+    points, not the answer expressions; the key can be fitted from them, so it is a self-check,
+    not a secure one (docs/packs.md says what it protects and what not).
+    """
+    from .pack import seal, seal_notes, write_pack
+    from .spec import ProblemSpec
+    from .variants import load_secret
+
+    spec = ProblemSpec.from_file(problem)
+    doc = seal(spec, student=student, secret=load_secret(secret_file) if spec.variation and student is not None else None)
+    for note in seal_notes(spec, student=student):
+        click.echo(printable(note), err=True)
+    write_pack(doc, output)
+    whose = f" (the version of student {printable(doc['variant']['student'])})" if "variant" in doc else ""
+    click.echo(f"wrote {printable(output)}: {spec.id}{whose}, {len(doc['questions'])} questions, no answer key", err=True)
 
 
 @cli.command("template")
@@ -178,17 +266,15 @@ def check_command(problem, submission, fmt, reveal, color, student, secret_file)
 @reports_errors
 def template_command(problem, output, student, secret_file):
     """Write a blank submission for PROBLEM: the questions, their shapes and the symbols allowed."""
-    spec = ProblemSpec.from_file(problem)
-    if student is not None:
-        version = variant(spec, load_secret(secret_file), student)
-        notes = (f"The version of student {version.student}: {version.label}",) if version.values else ()
-        text = template_yaml(version.problem, student=version.student, notes=notes)
-    elif spec.variation:
-        names = ", ".join(p.name for p in spec.variation)
-        text = template_yaml(spec, notes=(f"{names} vary per student: each student's template comes from "
-                                          "robograde template --student ID (their values replace the symbols)",))
+    memo = CheckMemo.open(_default_cache(), kind="templates")  # the template of a problem made before: at once
+    key = memo.key(problem, secret_file=secret_file, student=student)
+    remembered = memo.get(key)
+    if remembered is not None:
+        text = remembered.stdout
     else:
-        text = template_yaml(spec)
+        text = _template_text(problem, student, secret_file)
+        if memo.key(problem, secret_file=secret_file, student=student) == key:
+            memo.put(key, CheckOutput(text, None, 0))
     if output:
         try:
             with open(output, "w", encoding="utf-8") as handle:
@@ -197,6 +283,24 @@ def template_command(problem, output, student, secret_file):
             raise InputError(f"{output}: cannot write the template: {exc.strerror or exc}") from None
     else:
         click.echo(text, nl=False)
+
+
+def _template_text(problem, student, secret_file) -> str:
+    from .pack import is_pack, read_pack
+    from .report import template_yaml
+    from .spec import ProblemSpec
+    from .variants import load_secret, variant
+
+    spec = read_pack(problem).problem if is_pack(problem) else ProblemSpec.from_file(problem)
+    if student is not None:
+        version = variant(spec, load_secret(secret_file), student)
+        notes = (f"The version of student {version.student}: {version.label}",) if version.values else ()
+        return template_yaml(version.problem, student=version.student, notes=notes)
+    if spec.variation:
+        names = ", ".join(p.name for p in spec.variation)
+        return template_yaml(spec, notes=(f"{names} vary per student: each student's template comes from "
+                                          "robograde template --student ID (their values replace the symbols)",))
+    return template_yaml(spec)
 
 
 def _shard(value: str | None) -> tuple[int, int] | None:
@@ -223,6 +327,8 @@ def _fail_under(value: str | None):
 
 
 def _below(records, layout, threshold) -> list[str]:
+    from .gradebook import totals
+
     if threshold is None:
         return []
     limit, relative = threshold
@@ -296,6 +402,9 @@ def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, f
     student's own version (drawn with the course secret: --secret-file or $ROBOGRADE_SECRET). Exit 0 when the run completed (even with wrong
     answers), 1 when --fail-under is given and some student is below it, 2 on unusable input.
     """
+    from .gradebook import accounting_lines, grade_and_report, plural
+    from .variants import load_secret
+
     threshold = _fail_under(fail_under)
     try:
         with _terminate_like_interrupt():
@@ -336,12 +445,44 @@ def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, f
 @reports_errors
 def merge_command(outs, into, junit, fail_under):
     """Combine the output folders of sharded `grade` runs (OUTS) into one."""
+    from .gradebook import accounting_lines, merge_outputs, plural
+
     threshold = _fail_under(fail_under)
     records, layout, notes = merge_outputs(outs, into, junit=junit)
     for line in notes + accounting_lines(into):
         click.echo(line, err=True)
     click.echo(f"merged {plural(len(records), 'student')} from {plural(len(outs), 'folder')} into {into}")
     if _below(records, layout, threshold):
+        sys.exit(1)
+
+
+@cli.command("export")
+@click.argument("out_dir", type=click.Path(exists=True, file_okay=False))
+@click.option("--lms", required=True, type=click.Choice(["canvas", "moodle", "blackboard"]), help="The LMS whose import format to write.")
+@click.option("--roster", required=True, type=click.Path(exists=True, dir_okay=False),
+              help="The LMS's own export of the course's students (Canvas gradebook, Moodle export, Grade Center download).")
+@click.option("--assignment", metavar="NAME", help="The assignment's column header [default: the problem ids joined by ' + '].")
+@click.option("--missing", type=click.Choice(["blank", "zero"]), default="blank", show_default=True,
+              help="What a roster student without a submission gets.")
+@click.option("--output", "-o", required=True, type=click.Path(dir_okay=False), help="The CSV file to write.")
+@reports_errors
+def export_command(out_dir, lms, roster, assignment, missing, output):
+    """Write the scores of OUT_DIR (a grade or merge output folder) in an LMS's gradebook import format.
+
+    One row per roster student. Exit 0 when every graded student is in the file, 1 when the file
+    is written but some graded student is not in it (not on the roster: listed on stderr), 2 on
+    unusable input (nothing written).
+    """
+    from .gradebook import plural
+    from .lmsexport import LmsExport, write_export
+
+    export = LmsExport.from_output(out_dir, lms=lms, roster=roster, assignment=assignment, missing=missing)
+    write_export(export, output)
+    for line in export.notes():
+        click.echo(line, err=True)
+    click.echo(f"wrote {output}: {plural(len(export.scored), 'student')} scored, {len(export.missing)} without a submission, "
+               f"{len(export.left_out)} left out ({lms}, column {printable(export.assignment)!r}, out of {export.points_possible:g})")
+    if export.left_out:
         sys.exit(1)
 
 
@@ -364,6 +505,7 @@ def _default_cache() -> str:
 def sheet_command(problem, fmt, pose, output):
     """Write the problem sheet of PROBLEM for students: DH table, parameters, links, a drawing, the questions."""
     from .sheet import make_sheet
+    from .spec import ProblemSpec
 
     sheet = make_sheet(ProblemSpec.from_file(problem), fmt, pose, output)
     if output is None:
@@ -381,6 +523,7 @@ def sheet_command(problem, fmt, pose, output):
 def draw_command(problem, pose, output):
     """Draw the arm of PROBLEM with Craig's frames {0}..{N}, its joint axes and tool point."""
     from .draw import draw
+    from .spec import ProblemSpec
 
     click.echo(f"wrote {draw(ProblemSpec.from_file(problem), output, pose)}")
 
@@ -397,6 +540,9 @@ def variant_command(problem, student, output, secret_file):
     The varied values are listed in its header; the instructor's feedback rules and tests are
     left out. The same student always gets the same numbers (for the same course secret).
     """
+    from .spec import ProblemSpec
+    from .variants import load_secret, variant
+
     spec = ProblemSpec.from_file(problem)
     version = variant(spec, load_secret(secret_file) if spec.variation else None, student)
     version.problem  # noqa: B018 (refuses a version that is not a valid problem)
@@ -425,6 +571,7 @@ def verify_command(problems, tests_file, variants, students, secret_file):
 
     Exit 0 when every check and test passes, 1 when one fails, 2 on unusable input.
     """
+    from .variants import load_secret
     from .verify import report_text, verify_file
 
     secret = load_secret(secret_file)
@@ -432,6 +579,58 @@ def verify_command(problems, tests_file, variants, students, secret_file):
                            several=len(problems) > 1) for p in problems]
     click.echo(report_text(reports), nl=False)
     sys.exit(0 if all(r.ok for r in reports) else 1)
+
+
+@cli.command("gradescope")
+@click.argument("problems", nargs=-1, required=True, type=click.Path(exists=True))
+@click.option("--output", "-o", required=True, type=click.Path(dir_okay=False), help="The autograder zip to write.")
+@click.option("--visibility", type=click.Choice(["visible", "after_due_date", "after_published", "hidden"]), default="visible",
+              show_default=True, help="When students see the results (Gradescope's visibility setting).")
+@click.option("--format", "-f", "fmt", type=click.Choice(["md", "html"]), default="md", show_default=True,
+              help="The format of each question's output (html: entries as read, rendered as MathML).")
+@click.option("--student-field", type=click.Choice(["email", "sid", "id"]), default="email", show_default=True,
+              help="Which field of submission_metadata.json's users[0] is the student id (it draws varied versions).")
+@click.option("--pin-dependencies/--no-pin-dependencies", default=True, show_default=True,
+              help="Install the same versions of sympy, numpy... as here (constraints.txt in the zip).")
+@click.option("--max-files", type=click.IntRange(min=1), default=MAX_FILES_PER_STUDENT, show_default=True,
+              help="A submission of more files is not graded (none of it read).")
+@click.option("--max-mb", type=click.FloatRange(min=0, min_open=True), default=MAX_BYTES_PER_STUDENT / 2**20, show_default=True,
+              help="A submission of more megabytes in all is not graded (none of it read).")
+@_secret_file
+@reports_errors
+def gradescope_command(problems, output, visibility, fmt, student_field, pin_dependencies, max_files, max_mb, secret_file):
+    """Build a Gradescope autograder zip that grades PROBLEMS (files or folders) with robograde.
+
+    The zip holds setup.sh, run_autograder, a robograde wheel, the problems (and the course
+    secret, for varied problems); students never see them. Upload it as the assignment's
+    autograder.
+    """
+    from .gradebook import plural
+    from .gradescope import build_autograder
+    from .variants import load_secret
+
+    build = build_autograder(problems, output, secret=load_secret(secret_file), visibility=visibility, output_format=fmt,
+                             student_field=student_field, pin_dependencies=pin_dependencies, max_files=max_files,
+                             max_bytes=int(max_mb * 2**20))
+    ids = ", ".join(p.id for p in build.config.problems)
+    click.echo(f"wrote {output} ({plural(len(build.config.problems), 'problem')}: {ids}; robograde {build.config.robograde}; "
+               f"sha256 {build.sha256[:12]})")
+
+
+@cli.command("autograde", hidden=True)
+@click.option("--root", type=click.Path(file_okay=False), default=None,
+              help="The autograder root [default: $ROBOGRADE_AUTOGRADER_ROOT, else /autograder].")
+@click.option("--prepare", is_flag=True, help="At setup: check the installation and solve the reference answers once.")
+@reports_errors
+def autograde_command(root, prepare):
+    """Run inside a Gradescope autograder built by `robograde gradescope` (its scripts call this)."""
+    from .gradescope_run import prepare as prepare_autograder, run_autograder
+
+    if prepare:
+        for line in prepare_autograder(root):
+            click.echo(line)
+    else:
+        run_autograder(root, log=click.echo)
 
 
 def main(argv=None):

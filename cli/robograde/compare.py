@@ -19,6 +19,7 @@ sentence (:data:`MISTAKES`).
 from __future__ import annotations
 
 import hashlib
+import weakref
 from dataclasses import replace
 
 import numpy as np
@@ -42,6 +43,40 @@ __all__ = [
 
 def _seed(*parts: str) -> int:
     return int.from_bytes(hashlib.sha256("\x00".join(parts).encode()).digest()[:8], "little")
+
+
+#: Per question reference, the sample points and reference values of the last seeds drawn.
+_SAMPLES: "weakref.WeakKeyDictionary[QuestionReference, dict]" = weakref.WeakKeyDictionary()
+_SAMPLES_KEPT = 64
+
+
+def _median(x: np.ndarray) -> float:
+    """``float(np.median(x))`` of a non-empty 1-D array without NaN, the same number, 8x cheaper:
+    the middle value, or the mean (a + b) / 2 of the two middle values, as np.median takes it."""
+    s = np.sort(x)
+    h = len(s) // 2
+    return float(s[h]) if len(s) % 2 else float((s[h - 1] + s[h]) / 2)
+
+
+def _sample(qref: QuestionReference, seed: int, count: int) -> tuple[dict, np.ndarray]:
+    """The ``count`` sample points drawn from ``seed`` and the reference's values there: (values, R).
+
+    The seed comes from the answer (see the module docstring), so the answers that share points
+    are identical ones, which a class writes again and again ("0", a right M); their points and
+    reference values are computed once (the last :data:`_SAMPLES_KEPT` seeds of each question are
+    kept). They are shared read-only: a comparison that wants other values makes its own."""
+    kept = _SAMPLES.setdefault(qref, {})
+    found = kept.pop((seed, count), None)
+    if found is None:
+        values = qref.problem_ref.draw(seed, count)
+        R = np.asarray(qref.evaluate(values))
+        for array in (*values.values(), R):
+            array.flags.writeable = False
+        found = (values, R)
+        while len(kept) >= _SAMPLES_KEPT:
+            del kept[next(iter(kept))]
+    kept[(seed, count)] = found
+    return dict(found[0]), found[1]
 
 
 def compare(
@@ -215,8 +250,7 @@ def _compare(
 
     pr = qref.problem_ref
     k = pr.samples
-    values = pr.draw(_seed(pr.problem.digest or pr.problem.id, question.id, seed_text), 3 * k)
-    R = qref.evaluate(values)
+    values, R = _sample(qref, _seed(pr.problem.digest or pr.problem.id, question.id, seed_text), 3 * k)
     constant = qref.constant_entries
     try:
         A = _evaluate_answer(rows, values, 3 * k)
@@ -227,7 +261,7 @@ def _compare(
     # as undefined points are: there a wrong answer could hide inside the tolerance.
     with np.errstate(all="ignore"):
         point_max = np.max(np.abs(np.where(np.isfinite(R), R, 0.0)).reshape(len(R), -1), axis=1)
-    typical = float(np.median(point_max)) if len(point_max) else 1.0
+    typical = _median(point_max) if len(point_max) else 1.0
     well_posed = point_max <= 1e3 * max(typical, 1e-12)
     scale = max(typical, 1.0)
     context.update(rows=rows, A=A, values=values, scale=scale, k=k)
@@ -288,7 +322,7 @@ def _compare(
     # exact decision of the entries that agree numerically, each with its own deterministic work budget
     method = "numeric"
     if entry_ok.any() and symbolic_budget:
-        decisions = confirm_entries(rows, qref, pr, entry_ok)
+        decisions = _confirm(rows, qref, pr, entry_ok)
         for (r, c), d in decisions.items():
             if d.outcome == "different":  # provably different: the numeric agreement was luck
                 entry_ok[r, c] = False
@@ -355,7 +389,7 @@ def _decimal_diagnosis(e: EntryVerdict, rows, qref: QuestionReference, pr, r: in
     exact numbers make the difference, otherwise the entry as the numbers diagnosed it."""
     mask = np.zeros(qref.shape, dtype=bool)
     mask[r, c] = True
-    d = confirm_entries(rows, qref, pr, mask).get((r, c))
+    d = _confirm(rows, qref, pr, mask).get((r, c))
     if d is not None and d.outcome == "different" and d.reason == "decimal_approximation" and d.approximation_digits:
         return replace(e, method="symbolic", mistakes=("decimal_approximation",),
                        detail=f"{d.approximation_digits} significant figures")
@@ -369,10 +403,20 @@ def _point(formula, qref: QuestionReference, r: int, c: int, values, i: int) -> 
     return tuple((name, float(values[name][i])) for name in pr.order if name in relevant)
 
 
+def _confirm(rows, qref: QuestionReference, pr, mask) -> dict:
+    """The exact decisions of the entries in ``mask`` (confirm.py); a sealed reference (robograde.pack)
+    holds no exact answer and gives its own decisions (all left to the 40-digit test)."""
+    if getattr(qref, "sealed", False):
+        return qref.decisions(rows, mask)
+    return confirm_entries(rows, qref, pr, mask)
+
+
 def _agrees_precisely(formula, qref: QuestionReference, r, c, values, points, scale, rtol: float = 1e-12) -> bool | None:
     """Whether the entry agrees with the reference at 40 digits at ``points`` (to ``rtol``); None
     when it is too large to re-evaluate (bounded work, decided before anything is built)."""
     pr = qref.problem_ref
+    if getattr(qref, "sealed", False):  # a pack: against its stored 40-digit values
+        return qref.agrees_precisely(formula, r, c, values, points, scale, rtol)
     if formula.op_count > MAX_ANSWER_OPS or qref.op_count(r, c) > MAX_REFERENCE_OPS:
         return None
     return agrees_precisely(

@@ -5,7 +5,9 @@ Each entry is decided by :func:`robograde.decide.decide` with a fresh
 that entry's answer and reference, never on the other entries, on the order
 they are checked in, or on how busy the machine is. Decisions are
 remembered per (entry, answer text, work limit), so a class writing the same
-answer pays for one decision.
+answer pays for one decision; costly ones are also kept on disk for later runs
+and other workers when the reference came from a cache folder
+(:func:`remember_proofs`, :mod:`robograde.proofs`).
 
 A wall-clock limit remains only as an outer safety net (:data:`CONFIRM_TIMEOUT`
 seconds for a whole question, far above what the work limits allow): if it
@@ -23,7 +25,7 @@ from .errors import FormulaError
 from .limits import time_budget
 from .reference import ProblemReference, QuestionReference
 
-__all__ = ["CONFIRM_TIMEOUT", "confirm", "confirm_entries"]
+__all__ = ["CONFIRM_TIMEOUT", "confirm", "confirm_entries", "remember_proofs"]
 
 #: Seconds the confirmation of one question may take before the check is a stated timeout (a safety net only).
 CONFIRM_TIMEOUT = 120.0
@@ -35,6 +37,19 @@ MEMO_TEXT_LIMIT = 2_000
 MEMO_CHARS = 1_000_000
 
 _DECISIONS: WeakKeyDictionary[QuestionReference, dict] = WeakKeyDictionary()
+#: Where decisions about a problem's entries are kept across processes (see :func:`remember_proofs`).
+_STORES: WeakKeyDictionary[ProblemReference, object] = WeakKeyDictionary()
+
+
+def remember_proofs(reference: ProblemReference, store) -> None:
+    """Keep the decisions about ``reference``'s entries, and its variants', in ``store`` (a
+    :class:`robograde.proofs.ProofStore`, shared by every process that opens its folder and by
+    the workers forked after this call); ``None`` stops. Decisions read back are the decisions
+    recomputation gives, so this changes how long a check takes, never what it says."""
+    if store is None:
+        _STORES.pop(reference, None)
+    else:
+        _STORES[reference] = store
 
 
 def confirm_entries(
@@ -65,7 +80,7 @@ def confirm_entries(
                 key = (r, c, text, work_limit)
                 decision = memo.get(key)
                 if decision is None:
-                    decision = _decide_entry(formula, qref, pr, r, c, work_limit)
+                    decision = _remembered(formula, qref, pr, r, c, text, work_limit)
                     if len(text) <= MEMO_TEXT_LIMIT:  # long answers are decided again rather than kept
                         if memo.setdefault("_chars", 0) + len(text) > MEMO_CHARS:
                             memo.clear()
@@ -80,14 +95,32 @@ def confirm_entries(
     return out
 
 
+def _remembered(formula, qref: QuestionReference, pr: ProblemReference, r: int, c: int, text: str, work_limit: int) -> Decision:
+    """The entry's decision: read from the problem's proof store when it holds it, else decided (and kept there)."""
+    store = _STORES.get(pr)
+    if store is None and pr.base is not None:  # a student's version: its problem's store
+        store = _STORES.get(pr.base)
+    if store is None:
+        return _decide_entry(formula, qref, pr, r, c, work_limit)
+    key = store.key(qref, r, c, text, pr.symbols, _positive(pr), work_limit)
+    decision = store.get(key, pr.symbols)
+    if decision is None:
+        decision = _decide_entry(formula, qref, pr, r, c, work_limit)
+        store.put(key, decision, pr.symbols)
+    return decision
+
+
+def _positive(pr: ProblemReference) -> tuple[str, ...]:
+    """The joint variables whose declared range is positive: positive for the decision too (sqrt(d2^2) = d2)."""
+    return tuple(j.variable for j in pr.robot.joints if j.range is not None and j.range[0] > 0)
+
+
 def _decide_entry(formula, qref: QuestionReference, pr: ProblemReference, r: int, c: int, work_limit: int) -> Decision:
     try:
         answer = formula.to_sympy(pr.symbols)
     except (FormulaError, ValueError, TypeError, ZeroDivisionError, OverflowError) as exc:
         return Decision("unknown", 0, work_limit, "unsupported", f"the answer could not be built exactly: {exc}")
-    # a joint variable whose declared range is positive is positive for the decision too (sqrt(d2^2) = d2)
-    positive = tuple(j.variable for j in pr.robot.joints if j.range is not None and j.range[0] > 0)
-    return decide(answer, qref.exact[r, c], positive=positive, budget=WorkBudget(work_limit))
+    return decide(answer, qref.exact[r, c], positive=_positive(pr), budget=WorkBudget(work_limit))
 
 
 def confirm(rows, qref: QuestionReference, pr: ProblemReference, budget: float | None, agree) -> tuple[set, set]:

@@ -21,6 +21,7 @@ __all__ = [
     "EngineError",
     "ResourceLimitError",
     "OutputError",
+    "PackGivenError",
     "format_path",
     "error_data",
 ]
@@ -122,6 +123,22 @@ class ResourceLimitError(RobogradeError):
 
 class OutputError(RobogradeError):
     """An output cannot be written (a read-only folder, a full disk); the message names the folder."""
+
+
+class PackGivenError(RobogradeError):
+    """A sealed self-check pack (``robograde seal``) was given where a command needs the problem
+    file itself. Not a :class:`SpecError`: the file is not a broken problem, it is another kind of
+    file, and the one line says so (exit status 2) instead of listing every key a problem lacks.
+    ``command``: the command's name, once known (the command line fills it in)."""
+
+    def __init__(self, source: str, command: str | None = None):
+        self.source = source
+        self.command = command
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        return (f"{self.source}: this is a sealed self-check pack (robograde seal); "
+                f"{self.command or 'this command'} needs the problem file")
 
 
 def error_data(exc: RobogradeError) -> dict:

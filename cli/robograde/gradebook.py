@@ -41,8 +41,8 @@ from .batch import (
     write_manifest,
 )
 from .errors import OutputError, SubmissionError
-from .escape import code_block, code_span, csv_cell, json_text, markdown, printable, xml_text
-from .html import feedback_page, rendered_entries
+from .escape import code_block, code_span, csv_cell, html_text, json_text, markdown, printable, xml_text
+from .html import feedback_page, parts_html, rendered_entries
 from .report import result_data, result_text
 from .roster import lookalike_ids, read_roster, scan_class
 from .spec import ProblemSpec
@@ -63,6 +63,7 @@ __all__ = [
     "feedback_names",
     "junit_xml",
     "gradescope_json",
+    "gradescope_output",
     "plural",
     "totals",
 ]
@@ -360,22 +361,126 @@ def junit_xml(records: Sequence[dict], problems: Layout) -> str:
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(suites, encoding="unicode") + "\n"
 
 
-def gradescope_json(record: dict, problems: Layout) -> str:
-    """Gradescope's autograder results.json for one student."""
-    tests = []
+#: Gradescope's visibility values (its autograder specification, "Controlling Test Case Visibility").
+GRADESCOPE_VISIBILITIES = ("visible", "after_due_date", "after_published", "hidden")
+
+
+def _gradescope_md(record: dict, pid: str, q: dict) -> str:
+    """A question's Gradescope test output in Markdown: verdict and score, the feedback, the entries
+    that are not right (Craig's 1-based names), how the score came about, the mistake codes. Every
+    text from a submission is escaped; expected answers are never shown."""
+    lines = [f"**{markdown(q['verdict'])}**: {_fmt(q['score'])} / {_fmt(q['max_score'])}"
+             + (f" ({markdown(q['method'])})" if q.get("method") else "")]
+    if q["feedback"]:
+        lines += ["", *(f"- {markdown(f)}" for f in q["feedback"])]
+    wrong = [e for e in q.get("entries", []) if e.get("verdict") != "correct"]
+    if wrong:
+        lines += ["", *(f"- {code_span(e['entry'])}: {markdown(e['verdict'])}" + (f": {markdown(e['error'])}" if e.get("error") else "")
+                        for e in wrong)]
+    if q.get("score_explanation"):
+        lines += ["", markdown(q["score_explanation"])]
+    reason = _problem_reason(record, pid)
+    if reason:
+        lines += ["", *(f"- {markdown(line)}" for line in reason.split("\n"))]
+    if q["mistakes"]:
+        lines += ["", "Mistake codes: " + ", ".join(code_span(m) for m in q["mistakes"])]
+    return "\n".join(lines)
+
+
+def _gradescope_html(record: dict, pid: str, q: dict) -> str:
+    """The same as :func:`_gradescope_md` as HTML, with each entry as read rendered as MathML (from the
+    record's ``rendered`` data) where robograde could render it."""
+    h = html_text
+    parts = [f"<p><strong>{h(q['verdict'])}</strong>: {_fmt(q['score'])} / {_fmt(q['max_score'])}"
+             + (f" ({h(q['method'])})" if q.get("method") else "") + "</p>"]
+    if q["feedback"]:
+        parts.append("<ul>" + "".join(f"<li>{h(f)}</li>" for f in q["feedback"]) + "</ul>")
+    rendered = record["problems"][pid].get("rendered", {}).get("questions", {}).get(q["id"], {}).get("entries", {})
+    rows = []
+    for e in q.get("entries", []):
+        shown = rendered.get(e["entry"], {})
+        try:
+            read = parts_html(shown["read"]) if shown.get("read") else h(shown.get("written", ""))
+        except Exception:  # noqa: BLE001 - a fragment that is not safe MathML is shown as nothing, never raw
+            read = ""
+        error = f": {h(e['error'])}" if e.get("error") else ""
+        rows.append(f"<tr><td><code>{h(e['entry'])}</code></td><td>{h(e['verdict'])}{error}</td><td>{read}</td></tr>")
+    if rows:
+        parts.append("<table><tr><th>entry</th><th>verdict</th><th>read as</th></tr>" + "".join(rows) + "</table>")
+    if q.get("score_explanation"):
+        parts.append(f"<p>{h(q['score_explanation'])}</p>")
+    reason = _problem_reason(record, pid)
+    if reason:
+        parts.append(f"<pre>{h(reason, multiline=True)}</pre>")
+    if q["mistakes"]:
+        parts.append("<p>Mistake codes: " + ", ".join(f"<code>{h(m)}</code>" for m in q["mistakes"]) + "</p>")
+    return "".join(parts)
+
+
+def gradescope_output(record: dict, problems: Layout, not_graded: Sequence[dict] = (), notes: Sequence[str] = ()) -> str:
+    """The top-level ``output`` of Gradescope's results.json (Markdown): the total, ``notes`` (plain
+    text, e.g. whose submission it is), each varied problem's version, and every file that was not
+    used or not graded, with the reason."""
+    total, max_total = totals(record, problems)
+    md = markdown
+    lines = [f"**Total: {_fmt(total)} / {_fmt(max_total)}**", ""]
+    if notes:
+        lines += [*(f"- {md(n)}" for n in notes), ""]
     for pid in problems:
-        for q in record["problems"][pid]["result"]["questions"]:
+        label = record["problems"].get(pid, {}).get("variant", {}).get("label")
+        if label:
+            lines.append(f"Your version of {md(pid)}: {md(label)}")
+    if record.get("files"):
+        lines.append("Files read: " + ", ".join(md(f) for f in record["files"]))
+    else:
+        lines.append("No submission files were found (robograde reads YAML or JSON answer files).")
+    items = [f"- could not use {md(e['file'])}: {md(e['reason'])}" for e in record["errors"]]
+    items += [f"- not graded: {md(s['file'])}: {md(s['reason'])}" for s in record.get("skipped", [])]
+    items += [f"- not graded: {_where(e, md)}: {md(e['reason'])}" for e in not_graded]
+    items += [f"- {md(c['file'])} says {code_span('student: ' + c['claimed'])}; it is graded as this submission's student"
+              for c in record.get("identity", [])]
+    if items:
+        lines += ["", *items]
+    return "\n".join(lines) + "\n"
+
+
+def gradescope_json(record: dict, problems: Layout, *, visibility: str = "visible", output_format: str = "md",
+                    not_graded: Sequence[dict] = (), notes: Sequence[str] = (), execution_time: int | None = None,
+                    extra_data: dict | None = None) -> str:
+    """Gradescope's autograder results.json for one student (Gradescope's autograder specification,
+    "Output format"): one test per question (``name`` PROBLEM:QUESTION, ``number``, ``score``,
+    ``max_score``, ``status`` passed only when correct, ``output`` in ``output_format`` md or html,
+    ``tags`` the mistake codes, ``visibility``), the total as ``score``, a top-level ``output``
+    (:func:`gradescope_output`), and ``execution_time`` in whole seconds when given (the one field
+    that differs between two runs on the same submission)."""
+    if visibility not in GRADESCOPE_VISIBILITIES:
+        raise ValueError(f"visibility must be one of {GRADESCOPE_VISIBILITIES}, not {visibility!r}")
+    render = {"md": _gradescope_md, "html": _gradescope_html}[output_format]
+    tests = []
+    for k, pid in enumerate(problems, start=1):
+        for j, q in enumerate(record["problems"][pid]["result"]["questions"], start=1):
             tests.append(
                 {
                     "name": f"{pid}:{q['id']}",
+                    "number": f"{k}.{j}",
                     "score": q["score"],
                     "max_score": q["max_score"],
                     "status": "passed" if q["verdict"] == "correct" else "failed",
-                    "output": "\n".join(q["feedback"]) or _problem_reason(record, pid),
+                    "output": render(record, pid, q),
+                    "output_format": output_format,
+                    "tags": sorted(set(q["mistakes"])),
+                    "visibility": visibility,
                 }
             )
     total, _ = totals(record, problems)
-    return json_text(json.dumps({"score": total, "tests": tests}, indent=2, ensure_ascii=False)) + "\n"
+    data = {"score": total}
+    if execution_time is not None:
+        data["execution_time"] = int(execution_time)
+    data.update({"output": gradescope_output(record, problems, not_graded, notes), "output_format": "md",
+                 "visibility": visibility, "stdout_visibility": "hidden", "tests": tests})
+    if extra_data:
+        data["extra_data"] = extra_data
+    return json_text(json.dumps(data, indent=2, ensure_ascii=False)) + "\n"
 
 
 def feedback_names(students: Iterable[str]) -> dict[str, str]:

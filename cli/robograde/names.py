@@ -43,6 +43,10 @@ _MEMO_SIZE = 50_000
 _MEMO_CHARS = 1_000_000
 #: ... and never a text longer than this: the entries a class shares are short ("0", "m1 + m2").
 _MEMO_TEXT = 2_000
+#: At most this many resolved names are remembered (then forgotten all at once), none longer
+#: than this many characters.
+_MEMO_NAMES = 10_000
+_MEMO_NAME_CHARS = 64
 #: Longest glued name that is tried for a split into known names.
 _MAX_SPLIT = 64
 #: w1, omega_1 (the rate of theta1) and w1_dot, wdot1, wd1 (its second derivative).
@@ -79,6 +83,8 @@ class NameResolver:
         self._memo: dict[str, tuple] = {}
         self._memo_chars = 0
         self._craig_memo: dict[str, Formula] = {}
+        #: names resolved exactly (no case correction: nothing to report), each looked up once
+        self._known: dict[str, str | Formula] = {}
         self._lower = {}
         for name in self.symbols:
             self._lower.setdefault(name.lower(), []).append(name)
@@ -141,8 +147,15 @@ class NameResolver:
         return letters
 
     def __call__(self, name: str, case_hits: set | None = None) -> str | Formula:
+        found = self._known.get(name)
+        if found is not None:
+            return found
         found = self._exact(name)
         if found is not None:
+            if len(self._known) >= _MEMO_NAMES:
+                self._known.clear()
+            if len(name) <= _MEMO_NAME_CHARS:
+                self._known[name] = found
             return found
         plain = self._plain(name)
         candidates = self._lower.get(plain.lower(), [])
@@ -255,6 +268,7 @@ class NameResolver:
         """Empty the parse memo (after a student whose grading ran out of time or memory)."""
         self._memo.clear()
         self._memo_chars = 0
+        self._known.clear()
 
     def lookup(self, name: str) -> str | Formula | None:
         """The exact meaning of ``name``, without case correction; None if unknown."""

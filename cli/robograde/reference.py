@@ -10,26 +10,38 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Callable, Sequence
 
 import numpy as np
 import sympy as sp
 
-from .engine import dynamics_ne, expected_shape, jacobian, jacobian_derivative, reference
+from .engine import expected_shape, jacobian, jacobian_derivative, reference
 from .engine.answers import PoseError, combination_angles
 from .engine.chain import frame_pose, tmatvec
+from .engine.newton_euler import newton_euler_tau
+from .engine.compiled import compile_kernel
+from .engine.numeric import compile_robot
 from .engine.simplify import normal_parts, tidy, trig_normal_form
 from .errors import EngineError, ResourceLimitError
-from .limits import time_budget
+from .limits import SAFETY_NET_SECONDS, expanded_terms, time_budget
 from .parse import NameResolver
-from .spec import ProblemSpec, Question
+from .spec import ProblemSpec, Question, Robot
 
 __all__ = ["REFERENCE_BUDGET", "SAMPLES", "ProblemReference", "QuestionReference"]
 
 #: Seconds allowed to derive one reference answer (a huge symbolic inverse must not hang a run).
 REFERENCE_BUDGET = 300.0
 SAMPLES = 32
+#: A reference entry is split into terms (to recognise a missing or sign-flipped one) when it has at
+#: most TERM_SPLIT_OPS operations and it, and each of its forms, expands to at most TERM_SPLIT_TERMS
+#: terms (:func:`robograde.limits.expanded_terms`). The largest entries split are the Puma 560's
+#: M[1, 2] (4012 operations, at most 652 terms): about a second's work on a laptop.
+TERM_SPLIT_OPS = 5_000
+TERM_SPLIT_TERMS = 1_000
+#: A question's answer in another frame (a likely mistake) is derived when the reference has at
+#: most this many operations in all.
+ALTERNATIVE_OPS = 5_000
 #: How many variants' references a problem's reference keeps (:meth:`ProblemReference.specialise`).
 VARIANTS_KEPT = 64
 
@@ -252,8 +264,15 @@ class QuestionReference:
             robot = self.problem_ref.robot
             # angle sums kept whole (cos(theta1 + theta2)), as the answer key prints them: their terms
             # are the ones a student drops or flips (see ``terms``)
-            self._normal[key] = tidy(self.exact[r, c], budget=2.0, rates=robot.qd + robot.qdd,
-                                     angles=combination_angles(robot))
+            # bounded by tidy's work count; the clock is only a safety net, and its firing is a stated
+            # timeout rather than an unsimplified (machine-dependent) expected answer
+            notes: list[str] = []
+            form = tidy(self.exact[r, c], budget=SAFETY_NET_SECONDS, rates=robot.qd + robot.qdd,
+                        angles=combination_angles(robot), notes=notes)
+            if notes:
+                raise ResourceLimitError(f"simplifying the reference answer to question {self.question.id} "
+                                         f"took longer than {SAFETY_NET_SECONDS:g} s")
+            self._normal[key] = form
         return self._normal[key]
 
     def normal(self, r: int, c: int) -> tuple:
@@ -265,7 +284,14 @@ class QuestionReference:
 
     @cached_property
     def terms(self) -> list[list[Callable[[dict], np.ndarray] | None]]:
-        """Per entry, a function giving the values of each term of its expanded form (K, n_terms)."""
+        """Per entry, a function giving the values of each term of its expanded form (K, n_terms).
+
+        Whether an entry is split is decided by its size before anything is expanded: at most
+        :data:`TERM_SPLIT_OPS` operations, and each form's expansion at most
+        :data:`TERM_SPLIT_TERMS` terms (:func:`robograde.limits.expanded_terms`); an entry with
+        more than 60 distinct terms gets none. The same reference is split alike on every machine
+        under any load; the wall clock is only a safety net whose firing is a stated timeout.
+        """
         if self._base is not None:
             fixed = self.problem_ref.fixed
             return [[_fixed(fn, fixed) for fn in row] for row in self._base.terms]
@@ -275,14 +301,13 @@ class QuestionReference:
             for c in range(self.shape[1]):
                 entry = self.exact[r, c]
                 terms: list = []
-                try:
-                    with time_budget(1.0, "term split"):
+                if self.op_count(r, c) <= TERM_SPLIT_OPS and expanded_terms(entry, TERM_SPLIT_TERMS) <= TERM_SPLIT_TERMS:
+                    with time_budget(SAFETY_NET_SECONDS, f"splitting the reference answer to question {self.question.id} into terms"):
                         # terms of the readable form keep cos(theta1 + theta2) whole; the
                         # normal form's terms are products of single angles: try both
                         for form in (self.readable(r, c), trig_normal_form(entry)):
-                            terms += [t for t in sp.Add.make_args(sp.expand(form)) if t not in terms]
-                except ResourceLimitError:
-                    pass
+                            if expanded_terms(form, TERM_SPLIT_TERMS) <= TERM_SPLIT_TERMS:
+                                terms += [t for t in sp.Add.make_args(sp.expand(form)) if t not in terms]
                 if 1 < len(terms) <= 60:
                     row.append(_lambdify(self.problem_ref.symbols, self.problem_ref.order, sp.Matrix([list(terms)])))
                 else:
@@ -294,8 +319,12 @@ class QuestionReference:
     def alternatives(self) -> list[tuple[str, str, Callable[[dict], np.ndarray]]]:
         """Wrong-but-recognisable answers: (mistake code, detail, evaluator), most telling first.
 
-        Each is derived under a time budget and skipped if it does not fit
-        (a Cartesian mass matrix in another frame can be expensive).
+        Which are derived is decided by the question and the reference's size, never by the
+        clock: another frame's answer is derived when the reference has at most
+        :data:`ALTERNATIVE_OPS` operations (it costs about what the reference did). The
+        derivation runs under the reference's safety net (:data:`REFERENCE_BUDGET`), whose firing
+        is a stated timeout, never a likely mistake silently left out (a Cartesian mass matrix
+        in another frame can be expensive: hence the size limit).
         """
         if self._base is not None:
             fixed = self.problem_ref.fixed
@@ -312,43 +341,185 @@ class QuestionReference:
                     out.append(("wrong_frame", detail, _cartesian_numeric(pr, replace(q, frame=f))))
                 else:
                     candidates.append(("wrong_frame", detail, lambda f=f: reference(robot, replace(q, frame=f))))
-        if q.ask in ("gravity_terms", "joint_torques", "cartesian_gravity_terms") and any(g != 0 for g in robot.gravity):
-            zero = (sp.Integer(0),) * 3
-            options = [("gravity_missing", "", zero), ("gravity_sign", "gravity points the other way", tuple(-g for g in robot.gravity))]
-            magnitude = sp.sqrt(sum(g**2 for g in robot.gravity))
-            for axis in range(3):
-                for sign in (1, -1):
-                    vec = [sp.Integer(0)] * 3
-                    vec[axis] = sign * magnitude
-                    if tuple(vec) not in (tuple(robot.gravity), options[1][2]):
-                        options.append(("gravity_direction", f"gravity acts along {'+' if sign > 0 else '-'}{'XYZ'[axis]}0", tuple(vec)))
-            for code, detail, g in options:
-                candidates.append((code, detail, lambda g=g: reference(replace(robot, gravity=g), q)))
+        gravity = []
+        if q.ask in _GRAVITY_ASKS and any(g != 0 for g in robot.gravity):
+            gravity = self._gravity_alternatives()
         if q.ask in ("linear_acceleration", "com_acceleration") and any(g != 0 for g in robot.gravity):
             g_in_frame = sp.Matrix(tmatvec(frame_pose(robot, q.frame).R, robot.gravity))
             for sign in (1, -1):
                 candidates.append(("gravity_in_acceleration", "", lambda sign=sign: self.exact - sign * g_in_frame))
+        if candidates and sum(self.op_count(r, c) for r in range(self.shape[0]) for c in range(self.shape[1])) > ALTERNATIVE_OPS:
+            candidates = [k for k in candidates if k[0] != "wrong_frame"]  # too large to derive again (by size)
         for code, detail, build in candidates:
             try:
-                with time_budget(2.0, "deriving a likely mistake"):
+                with time_budget(REFERENCE_BUDGET, f"deriving a likely mistake in question {q.id}"):
                     exact = build()
                     if robot.trajectory:
                         exact = exact.xreplace(robot.trajectory_substitution())
                 out.append((code, detail, _lambdify(pr.symbols, pr.order, exact)))
+            except (ZeroDivisionError, ValueError):
+                continue
+        return out + gravity
+
+    def _gravity_alternatives(self) -> list[tuple[str, str, Callable[[dict], np.ndarray]]]:
+        """The answer with gravity left out, reversed, or along another axis of {0}, from linearity in g.
+
+        Gravity enters Newton-Euler only as the base acceleration ^0vd_0 = -g, so G(q) is linear in
+        the gravity vector g: G(q; g) = sum_k g_k G(q; e_k), with e_k the unit vectors of {0}; and
+        tau = M qdd + V + G. With a gravity g' in place of g:
+
+            G' = G(g'),   tau' = tau - G(g) + G(g'),   G_x' = J^-T G(g')   (Craig eq. 6.101)
+
+        where G(0) = 0, G(-g) = -G(g) and G(s |g| e_a) = s |g| G(e_a). So no variant is derived
+        again: G(e_a) is derived (gravity-only Newton-Euler) for the axes a the variants use, and
+        for tau G(g) once more (or from the three G(e_k) when all are derived anyway): three
+        derivations at most, none when only the sign flips in G. Each variant is evaluated as a
+        linear combination of the answer and these columns.
+        """
+        robot, q, pr = self.problem_ref.robot, self.question, self.problem_ref
+        g = tuple(robot.gravity)
+        flipped = tuple(-x for x in g)
+        magnitude = sp.sqrt(sum(x**2 for x in g))
+        directions = []
+        for axis in range(3):
+            for sign in (1, -1):
+                vec = [sp.Integer(0)] * 3
+                vec[axis] = sign * magnitude
+                if tuple(vec) not in (g, flipped):
+                    directions.append((axis, sign, f"gravity acts along {'+' if sign > 0 else '-'}{'XYZ'[axis]}0"))
+        axes = sorted({axis for axis, _, _ in directions})
+        # terms: (coefficient, basis); the bases are "answer" (this reference), "G" (G(g)) and the axes 0, 1, 2 (G(e_k))
+        if q.ask == "joint_torques":
+            g_terms = [(g[k], k) for k in range(3) if g[k] != 0] if len(axes) == 3 else [(sp.Integer(1), "G")]
+            base = [(sp.Integer(1), "answer")] + [(-c, b) for c, b in g_terms]
+        else:  # G or G_x: the answer is G(g) itself, and the variant G(g')
+            g_terms, base = [(sp.Integer(1), "answer")], []
+        options = [
+            ("gravity_missing", "", base),
+            ("gravity_sign", "gravity points the other way", base + [(-c, b) for c, b in g_terms]),
+            *[("gravity_direction", detail, base + [(sign * magnitude, axis)]) for axis, sign, detail in directions],
+        ]
+        pose = _pose_substitution(robot, q)
+        bases: dict = {"answer": self.evaluate}
+        to_cartesian = None
+        out = []
+        for code, detail, terms in options:
+            try:
+                parts = []
+                for coefficient, basis in terms:
+                    if basis not in bases:
+                        unit = g if basis == "G" else tuple(sp.Integer(1 if k == basis else 0) for k in range(3))
+                        # a gravity-only Newton-Euler pass, cheaper than the reference itself: held to the
+                        # reference's budget, not to a likely mistake's 2 s, so no variant depends on the load
+                        with time_budget(REFERENCE_BUDGET, "deriving G for a unit gravity vector"):
+                            column = _gravity_evaluator(robot, unit, q.at)
+                            if q.ask == "cartesian_gravity_terms":
+                                to_cartesian = to_cartesian or _inverse_transpose(pr, q, pose)
+                                column = _mapped(to_cartesian, column)
+                        bases[basis] = column
+                    parts.append((_coefficient(pr, sp.sympify(coefficient).xreplace(pose)), bases[basis]))
             except (ResourceLimitError, ZeroDivisionError, ValueError):
                 continue
+            out.append((code, detail, _combination(parts, self.shape)))
         return out
+
+
+_GRAVITY_ASKS = frozenset({"gravity_terms", "joint_torques", "cartesian_gravity_terms"})
+
+
+def _pose_substitution(robot: Robot, question: Question) -> dict:
+    """symbol -> value of a numeric question's pose (``at:``); empty for a symbolic question."""
+    if question.at is None:
+        return {}
+    symbols = robot.symbols()
+    return {symbols[name]: v for name, v in question.at if name in symbols}
+
+
+@lru_cache(maxsize=64)
+def gravity_column(robot: Robot, gravity: tuple, at=None) -> sp.ImmutableMatrix:
+    """G(q) of ``robot`` under the gravity vector ``gravity`` (in {0}), N x 1: Newton-Euler with
+    qd = qdd = 0 (Craig eqs. 6.45-6.53, base acceleration -g); trajectories and a numeric
+    question's pose ``at`` substituted."""
+    zeros = [sp.Integer(0)] * robot.dof
+    G = sp.ImmutableMatrix(newton_euler_tau(replace(robot, gravity=tuple(gravity)), zeros, zeros, gravity=True))
+    if robot.trajectory:
+        G = G.xreplace(robot.trajectory_substitution())
+    if at is not None:
+        symbols = robot.symbols()
+        G = G.xreplace({symbols[name]: v for name, v in at if name in symbols})
+    return sp.ImmutableMatrix(G)
+
+
+@lru_cache(maxsize=64)
+def _gravity_evaluator(robot: Robot, gravity: tuple, at=None) -> Callable[[dict], np.ndarray]:
+    """:func:`gravity_column` evaluated at sample values, (K, N, 1); shared by a problem's G and tau questions."""
+    symbols = robot.symbols()
+    return _lambdify(symbols, tuple(sorted(symbols)), gravity_column(robot, gravity, at))
+
+
+def _coefficient(pr: ProblemReference, value: sp.Expr) -> float | Callable[[dict], np.ndarray]:
+    """A coefficient of a linear combination: a float, or a function of the sample values (K,)."""
+    if not value.free_symbols:
+        return float(value)
+    fn = _lambdify(pr.symbols, pr.order, sp.Matrix([[value]]))
+    return lambda values: fn(values)[:, 0, 0]
+
+
+def _combination(parts, shape: tuple[int, int]) -> Callable[[dict], np.ndarray]:
+    """sum_j c_j B_j at the sample values, for parts (c_j, B_j): coefficients and evaluators (K, rows, cols)."""
+
+    def evaluate(values: dict) -> np.ndarray:
+        k = len(next(iter(values.values()))) if values else 1
+        total = np.zeros((k, *shape))
+        with np.errstate(all="ignore"):
+            for coefficient, fn in parts:
+                c = coefficient(values) if callable(coefficient) else coefficient
+                total = total + np.reshape(c, (-1, 1, 1)) * fn(values)
+        return total
+
+    return evaluate
+
+
+def _inverse_transpose(pr: ProblemReference, question: Question, pose: dict) -> Callable[[dict], np.ndarray]:
+    """J^-T (the pseudo-inverse where J is not square) of the question's Jacobian at the sample values (or its pose)."""
+    J = jacobian(pr.robot, question.frame, question.rows)
+    if pr.robot.trajectory:
+        J = J.xreplace(pr.robot.trajectory_substitution())
+    J = _lambdify(pr.symbols, pr.order, sp.ImmutableMatrix(J).xreplace(pose) if pose else J)
+
+    def evaluate(values: dict) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            Jn = np.array(J(values), dtype=float)
+            bad = ~np.isfinite(Jn).all(axis=(1, 2))  # undefined at some points: undefined there, not everywhere
+            Jn[bad] = 0.0
+            JinvT = np.swapaxes(np.linalg.pinv(Jn), 1, 2)
+            JinvT[bad] = np.nan
+            return JinvT
+
+    return evaluate
+
+
+def _mapped(matrix: Callable[[dict], np.ndarray], column: Callable[[dict], np.ndarray]) -> Callable[[dict], np.ndarray]:
+    """matrix @ column at the sample values."""
+    return lambda values: matrix(values) @ column(values)
 
 
 def _cartesian_numeric(pr: ProblemReference, question: Question) -> Callable[[dict], np.ndarray]:
     """M_x, V_x or G_x (Craig eqs. 6.99-6.101) evaluated with numpy from J, Jdot, M, V, G at the sample points.
 
     Cheaper than the symbolic inverse, and used for the likely-mistake check of another frame.
+    A numeric question (``at:``) is evaluated at its pose, whatever the sample values; there M, V
+    and G come from the numeric Newton-Euler path when the pose gives every value they need, so
+    no symbolic M is derived at all.
     """
     robot = pr.robot
     J = _lambdify(pr.symbols, pr.order, jacobian(robot, question.frame, question.rows))
     Jd = _lambdify(pr.symbols, pr.order, jacobian_derivative(robot, question.frame, question.rows))
-    M, V, G = (_lambdify(pr.symbols, pr.order, m) for m in dynamics_ne(robot))
+    numeric = _dynamics_at_pose(robot, question)
+    if numeric is not None:
+        M, V, G = (lambda values, m=m: m[None] for m in numeric)  # (1, ...): broadcast over the samples
+    else:
+        M, V, G = _kernel_dynamics(robot)  # the compiled kernel, not the expanded symbolic M, V, G
     qd_names = [j.qd.name for j in robot.joints]
 
     def evaluate(values: dict) -> np.ndarray:
@@ -365,7 +536,31 @@ def _cartesian_numeric(pr: ProblemReference, question: Question) -> Callable[[di
             qd = np.stack([values[n] for n in qd_names], axis=-1)[..., None]
             return JinvT @ (V(values) - M(values) @ Jinv @ Jd(values) @ qd)
 
-    return evaluate
+    if question.at is None:
+        return evaluate
+    return _fixed(evaluate, {name: float(v) for name, v in question.at if name in pr.symbols})
+
+
+def _kernel_dynamics(robot: Robot) -> tuple[Callable[[dict], np.ndarray], ...]:
+    """M, V, G as functions of the sample values (K, N, N), (K, N, 1), (K, N, 1), by the robot's compiled kernel."""
+    kernel = compile_kernel(robot)
+    return tuple((lambda values, k=k: kernel.dynamics_at(values)[k]) for k in range(3))
+
+
+def _dynamics_at_pose(robot: Robot, question: Question) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(M, V, G) at a numeric question's pose by the numeric path: (N, N), (N, 1), (N, 1) floats;
+    None for a symbolic question, a trajectory, or a pose that leaves a value open (a varied parameter)."""
+    if question.at is None or robot.trajectory:
+        return None
+    values = {name: float(v) for name, v in question.at}
+    params = {p.name for p in robot.parameters}
+    if not ({j.variable for j in robot.joints} | params) <= values.keys():
+        return None
+    nrobot = compile_robot(robot, {name: values[name] for name in params})
+    q = [[values[j.variable] for j in robot.joints]]
+    qd = [[values.get(j.qd.name, 0.0) for j in robot.joints]]  # V_x needs them given (else the reference fails)
+    M, V, G = nrobot.dynamics(q, qd)
+    return M[0], V[0].reshape(-1, 1), G[0].reshape(-1, 1)
 
 
 _FRAME_ASKS = frozenset(

@@ -55,6 +55,7 @@ __all__ = [
     "lms_name",
     "lookalike_ids",
     "read_roster",
+    "roster_text",
     "scan_class",
     "shown",
     "skeleton",
@@ -267,6 +268,18 @@ def _keys(*values: str) -> tuple[str, ...]:
     return tuple(out)
 
 
+def roster_text(raw: bytes, source: str) -> str:
+    """A roster file's text: UTF-16 when it starts with a UTF-16 byte-order mark (Blackboard's
+    default Grade Center download, tab-separated), else UTF-8 (a byte-order mark allowed)."""
+    try:
+        if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+            return raw.decode("utf-16")
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise SubmissionError.at(source, (), f"the roster is neither UTF-8 nor UTF-16 text (byte {exc.start}); "
+                                 "export or save it as CSV (UTF-8)") from None
+
+
 def read_roster(path: str | os.PathLike) -> Roster:
     """Read a roster CSV: a Canvas gradebook export, a Moodle export, or robograde's own columns.
 
@@ -284,10 +297,7 @@ def read_roster(path: str | os.PathLike) -> Roster:
         raw = Path(source).read_bytes()
     except OSError as exc:
         raise SubmissionError.at(source, (), f"cannot read the roster: {exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise SubmissionError.at(source, (), f"the roster is not UTF-8 text (byte {exc.start}); export or save it as CSV UTF-8") from None
+    text = roster_text(raw, source)
     first = text.splitlines()[0] if text.strip() else ""
     delimiter = max(",;\t", key=first.count)
     rows = [r for r in csv.reader(io.StringIO(text), delimiter=delimiter)]

@@ -1,12 +1,22 @@
 """Read math expressions that students type, without ever running them as code.
 
-A formula is tokenised by a regular expression and parsed by an operator
-precedence (shunting-yard) parser with explicit stacks, so no Python
-recursion grows with the input. The result is an immutable :class:`Formula`
-holding a postfix program: a tuple of ``(op, arg, column)`` instructions in
-which chains of ``+ -`` and ``* /`` are flattened into single n-ary
-``add``/``mul`` instructions. Converting to sympy, printing and numeric
-evaluation are stack machines over that program.
+A formula is split into tokens by one compiled regular expression in a single
+pass (:mod:`robograde.tokens`) and parsed by an operator precedence
+(shunting-yard) parser with explicit stacks, so no Python recursion grows with
+the input. The result is an immutable :class:`Formula` holding a postfix
+program: a tuple of ``(op, arg, column)`` instructions in which chains of
+``+ -`` and ``* /`` are flattened into single n-ary ``add``/``mul``
+instructions. Converting to sympy, printing and numeric evaluation are stack
+machines over that program.
+
+Most formulas are plain (ASCII, operators of the grammar, whitelisted calls,
+far from every limit), and :func:`parse_formula` reads those on a fast path:
+:func:`_parse_fast` parses the pieces of the text without building tokens, and
+the program is compiled (:mod:`robograde.program`) while the size of its
+numbers is bounded from above instead of followed exactly. Whatever the fast
+path does not handle, in particular anything that is refused, is read by the
+general tokenizer and parser (:func:`_tokenize`, :func:`_parse`) and checked
+exactly, so every message is theirs.
 
 Only a whitelist of functions and the constants ``pi`` and ``E`` are known;
 everything else is a symbol name. With ``implicit=True`` (the way answers are
@@ -17,24 +27,34 @@ element-wise ``.* ./ .^`` are the plain operators, and ``parse_matrix`` reads
 ``[a, b; c, d]``. Sizes are bounded by :class:`Limits`, and
 numbers are kept from growing huge: constant exponents are bounded, constant
 subexpressions must stay within float range, and no formula may make sympy
-build numbers of more than ``_MAX_DIGITS`` digits.
+build numbers of more than ``program._MAX_DIGITS`` digits (:mod:`robograde.program`).
 """
 
 from __future__ import annotations
 
 import builtins
-import keyword
 import math
-import re
-import unicodedata
 from dataclasses import dataclass
-from typing import Callable, Mapping, NamedTuple
+from typing import Callable, Mapping
 
 import numpy as np
 import sympy
 
 from .errors import FormulaError
-from .yamlio import DateText
+from .program import _CONSTANTS, _FUNCTIONS, _arity, _build, _pop
+from .tokens import (
+    _MEMO_SIZE,
+    _MEMO_TEXT,
+    _NUMBERS,
+    _PIECES_RE,
+    _bad_char,
+    _name,
+    _Number,
+    _number,
+    _remember,
+    _Token,
+)
+from .tokens import tokenize as _tokenize
 
 __all__ = ["Limits", "Formula", "parse_formula", "parse_matrix"]
 
@@ -54,54 +74,8 @@ class Limits:
     max_exponent: int = 64
 
 
-#: Function name -> (arity, sympy function, numpy function).
-_FUNCTIONS: dict[str, tuple[int, Callable, Callable]] = {
-    "sin": (1, sympy.sin, np.sin), "cos": (1, sympy.cos, np.cos), "tan": (1, sympy.tan, np.tan),
-    "sec": (1, sympy.sec, lambda x: 1.0 / np.cos(x)),
-    "csc": (1, sympy.csc, lambda x: 1.0 / np.sin(x)),
-    "cot": (1, sympy.cot, lambda x: 1.0 / np.tan(x)),
-    "asin": (1, sympy.asin, np.arcsin), "acos": (1, sympy.acos, np.arccos),
-    "atan": (1, sympy.atan, np.arctan), "sinh": (1, sympy.sinh, np.sinh),
-    "cosh": (1, sympy.cosh, np.cosh), "tanh": (1, sympy.tanh, np.tanh),
-    "exp": (1, sympy.exp, np.exp), "log": (1, sympy.log, np.log),
-    "sqrt": (1, sympy.sqrt, np.sqrt), "Abs": (1, sympy.Abs, np.abs),
-    "sign": (1, sympy.sign, np.sign), "atan2": (2, sympy.atan2, np.arctan2),
-}
-_CONSTANTS = {"pi": (sympy.pi, math.pi), "E": (sympy.E, math.e)}
-
-#: Sympy may not build numbers with more digits than this (nor tiny ones with
-#: that many digits in the denominator); see ``_build``.
-_MAX_DIGITS = 10_000
-
 _BUILTIN_NAMES = {name for name in dir(builtins) if not name.startswith("_")} | {
     "exit", "quit", "help", "copyright", "credits", "license"}
-_KEYWORD_HINTS = dict.fromkeys(keyword.kwlist, "it is a Python keyword") | {
-    word: hint for words, hint in (
-        (["lambda"], "lambdas are not allowed"),
-        (["for", "in"], "comprehensions and loops are not allowed"),
-        (["if", "else"], "conditional expressions are not allowed"),
-        (["and", "or", "not", "is"], "logical operators and comparisons are not allowed"),
-        (["import", "from"], "imports are not allowed"),
-    ) for word in words}
-_CHAR_HINTS = {char: hint for chars, hint in (  # a string stands for its characters
-    (".", "attribute access with '.' is not allowed"),
-    (";", "write a single expression, without ';'"),
-    ("=", "write only the expression, without '=' or an assignment"),
-    ("%", "'%' (remainder) is not allowed"),
-    (["//"], "'//' (floor division) is not allowed; use '/'"),
-    ("@", "'@' is not allowed; use '*'"),
-    ("!", "'!' is not allowed"),
-    (":", "':' is not allowed (no lambdas, slices or dictionaries)"),
-    ("'\"", "strings are not allowed"),
-    (["==", "!=", "<", ">", "<=", ">="], "comparisons are not allowed"),
-    ("&|~", "bitwise operators are not allowed"),
-    ("{}", "braces are not allowed; use '(' and ')'"),
-    ("\u2212", "use the ASCII minus sign '-'"),
-    ("\u00d7\u00b7\u22c5", "use '*' to multiply"),
-    ("\u00f7", "use '/' to divide"),
-    ("\u00b2\u00b3", "write powers with '**', like x**2"),
-    ("\u2032\u2033", "primes are not allowed; write a rate as theta1_dot or theta1_ddot"),
-) for char in chars}
 #: MATLAB's trigonometric functions in degrees -> (what they are, our function).
 _DEGREE_FUNCTIONS = {
     f"{name}d": (what, name) for name, what in (
@@ -113,20 +87,6 @@ _FUNCTION_SPELLINGS = {"ln": "log", "arcsin": "asin", "arccos": "acos", "arctan"
                        "arctan2": "atan2", "sgn": "sign"}
 #: Names read as a call even with a space before the '(' (others are then a product).
 _CALLS = frozenset(_FUNCTIONS) | frozenset(_DEGREE_FUNCTIONS) | frozenset(_FUNCTION_SPELLINGS)
-_SUBSCRIPTS = {0x2080 + i: str(i) for i in range(10)}
-
-# A name is a run of characters that are not ASCII punctuation, controls or
-# whitespace (and not a digit at the start); non-ASCII characters in it are
-# checked one by one in ``_name``.
-_NAME_RE = re.compile(
-    r"[^\x00-\x40\x5b-\x5e\x60\x7b-\x7f\s][^\x00-\x2f\x3a-\x40\x5b-\x5e\x60\x7b-\x7f\s]*"
-)
-_TOKEN_RE = re.compile(
-    r"\s*(?:(?P<num>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)"
-    rf"|(?P<name>{_NAME_RE.pattern})"
-    r"|(?P<op>\*\*|//|==|!=|<=|>=|\.[*/^]|[-+*/^(),\[\]])"
-    r"|(?P<bad>\S))"
-)
 _OPERAND = "expected a number, a name or '('"
 #: Operator symbol -> (instruction, inverse flag, precedence). Unary minus
 #: has precedence 3: tighter than '*', looser than '**'. MATLAB's element-wise
@@ -135,143 +95,13 @@ _BINARY = {"+": ("add", False, 1), "-": ("add", True, 1), "*": ("mul", False, 2)
            "/": ("mul", True, 2), "**": ("pow", False, 4), "^": ("pow", False, 4),
            ".*": ("mul", False, 2), "./": ("mul", True, 2), ".^": ("pow", False, 4),
            " ": ("mul", False, 2)}
+_PRECEDENCE = {symbol: prec for symbol, (_, _, prec) in _BINARY.items()}
+_NARY = frozenset(("add", "mul"))
+#: Names :func:`_parse_fast` has seen accepted as operands (bounded: emptied when full).
+_OPERANDS: set[str] = set()
 _NEG_PREC = 3
 # Printing precedences.
 _ADD, _MUL, _NEG, _POW, _ATOM = 1, 2, 3, 4, 5
-
-
-class _Number(NamedTuple):
-    """A number literal: exactly ``mant * 10**exp``, as a float ``base``."""
-
-    mant: int
-    exp: int
-    decimal: bool  # written with a '.' or an exponent
-    degrees: bool  # written with a 'deg' suffix
-    base: float
-
-
-class _Token(NamedTuple):
-    """One token with its 1-based column."""
-
-    kind: str  # "num", "name", "op" or "end"
-    text: str
-    col: int
-    value: object = None  # _Number for "num", the identifier for "name"
-    space: bool = False  # whitespace comes right before it
-
-
-# -- tokens -----------------------------------------------------------------
-
-
-def _tokenize(text: str, limits: Limits, degrees: bool, semicolons: bool = False) -> list[_Token]:
-    """Split text into tokens, refusing anything that is not part of the grammar.
-
-    The length is checked before anything else, the token count while
-    scanning. The list ends with an "end" token. With semicolons=True (a
-    matrix) ';' is a token; the parser refuses it outside a matrix's rows.
-    """
-    if not isinstance(text, str):
-        raise TypeError(f"a formula must be a str, not {type(text).__name__}")
-    if isinstance(text, DateText):  # text YAML would have read as a date
-        raise FormulaError(f"{text[:40]} is a date or a time to YAML, not a formula "
-                           f"(quote it, '{text[:40]}', to mean the arithmetic)")
-    for normalised in (False, True):
-        if len(text) > limits.max_chars:
-            raise FormulaError(f"the formula is {len(text)} characters long; "
-                               f"at most {limits.max_chars} are allowed")
-        if not normalised:
-            text = unicodedata.normalize("NFC", text)
-    tokens: list[_Token] = []
-    pos, scan, max_tokens = 0, _TOKEN_RE.match, limits.max_tokens
-    while (match := scan(text, pos)) is not None:
-        kind = match.lastgroup
-        word, col, pos = match.group(kind), match.start(kind) + 1, match.end()
-        space = col - 1 > match.start()
-        if len(tokens) >= max_tokens:
-            raise FormulaError(f"the formula has more than {max_tokens} tokens; simplify it",
-                               column=col)
-        if kind == "num":
-            suffix = _NAME_RE.match(text, pos)
-            is_deg = suffix is not None and suffix.group() == "deg"
-            if is_deg:
-                if not degrees:
-                    raise FormulaError(f"degrees are not allowed here: found '{word}deg'; "
-                                       "write the angle in radians", column=col)
-                pos = suffix.end()
-            value = _number(word, is_deg, col, limits)
-            tokens.append(_Token("num", word + "deg" * is_deg, col, value, space))
-        elif kind == "name":
-            tokens.append(_Token("name", word, col, _name(word, col, tokens), space))
-        elif (kind == "op" and word not in _CHAR_HINTS) or (word == ";" and semicolons):
-            tokens.append(_Token("op", word, col, None, space))
-        else:
-            raise _bad_char(word, col, tokens, space, not text[pos:].strip())
-    tokens.append(_Token("end", "", len(text) + 1))
-    return tokens
-
-
-def _bad_char(word: str, col: int, tokens: list[_Token], space: bool = False,
-              last: bool = False) -> FormulaError:
-    """Make the error for a character or operator that is not allowed.
-
-    ``tokens`` are those before it, ``space`` tells whether whitespace comes
-    right before it and ``last`` whether only whitespace follows it.
-    """
-    hint = _CHAR_HINTS.get(word, "this character is not allowed in a formula")
-    after_name = len(tokens) > 1 and tokens[-1].kind == "name"
-    if word == "=" and after_name and tokens[-2].text in ("(", ","):
-        hint = "keyword arguments like f(x=1) are not allowed; pass only the value"
-    elif word == "'" and tokens and not space and (
-            tokens[-1].kind in ("num", "name") or tokens[-1].text in (")", "]")):
-        rate = f"{tokens[-1].value}_dot" if tokens[-1].kind == "name" else "theta1_dot"
-        hint = ("' is MATLAB's transpose / a prime; write the entries of the matrix itself, "
-                f"and rates as {rate}")
-    elif word == ";" and last and tokens:
-        hint = ("a ';' at the end (MATLAB's output suppression) is not needed; remove it, "
-                "and write a single expression")
-    shown = repr(word) if word.isascii() else f"{word!r} (U+{ord(word[0]):04X})"
-    return FormulaError(f"unexpected {shown}: {hint}", column=col)
-
-
-def _number(word: str, degrees: bool, col: int, limits: Limits) -> _Number:
-    """Read a number literal exactly, refusing too many digits or a huge exponent."""
-    if word.isdigit() and len(word) <= limits.max_int_digits:
-        return _Number(int(word), 0, False, degrees, float(word))
-    mantissa, _, exponent = word.lower().partition("e")
-    whole, point, frac = mantissa.partition(".")
-    whole, frac = whole.lstrip("0"), frac.rstrip("0")
-    for part, where in ((whole, "before"), (frac, "after")):
-        if len(part) > limits.max_int_digits:
-            raise FormulaError(f"number {word} has {len(part)} digits {where} the decimal point; "
-                               f"at most {limits.max_int_digits} are allowed", column=col)
-    sign, digits = ("-", exponent[1:]) if exponent.startswith("-") else ("", exponent.lstrip("+"))
-    digits = digits.lstrip("0") or "0"
-    if len(digits) > 3 or int(digits) > 308:
-        raise FormulaError(f"number {word} has an exponent beyond the limit of e\u00b1308",
-                           column=col)
-    mant = int(whole + frac or "0")
-    exp = int(sign + digits) - len(frac) if mant else 0
-    base = float(f"{mant}e{exp}")
-    if math.isinf(base):
-        raise FormulaError(f"number {word} is too large; the limit is about 1.8e308", column=col)
-    return _Number(mant, exp, bool(point or exponent), degrees, base)
-
-
-def _name(word: str, col: int, tokens: list[_Token]) -> str:
-    """Check an identifier and return it with subscript digits made ASCII."""
-    if not word.isascii():
-        for offset, char in enumerate(word):
-            category = unicodedata.category(char)
-            later = offset and (category[0] == "M" or ord(char) in _SUBSCRIPTS)
-            if not (char.isascii() or category[0] == "L" or later):
-                raise _bad_char(char, col + offset, tokens)
-        word = word.translate(_SUBSCRIPTS)
-    if word.startswith("_") or "__" in word:
-        raise FormulaError(f"names starting with '_' or containing '__' are not allowed: "
-                           f"found {word!r}", column=col)
-    if word in _KEYWORD_HINTS:
-        raise FormulaError(f"unexpected {word!r}: {_KEYWORD_HINTS[word]}", column=col)
-    return word
 
 
 # -- parsing ----------------------------------------------------------------
@@ -295,103 +125,113 @@ def _parse(tokens: list[_Token], start: int, stop: int,
     """
     out: list = []
     roots: list[int] = []
-    ops: list[list] = []  # [kind, symbol, column, argument count]; kind: bin, neg, (, call
+    ops: list[list] = []  # [kind, symbol, column, argument count, precedence]; kind: bin, neg, (, call
+    meanings: dict[str, tuple] = {}  # name -> what it resolved to in this formula (asked once)
     depth = 0
+    max_depth = limits.max_depth
     want_operand = True
     used_implicit = False
     k = start
     while True:
         tok = tokens[k]
-        if tok.text == ";" and k != stop:
-            raise _bad_char(";", tok.col, tokens[max(start, k - 2):k],
+        kind, text, col, value, space = tok
+        if text == ";" and k != stop:
+            raise _bad_char(";", col, tokens[max(start, k - 2):k],
                             last=tokens[k + 1].kind == "end")
         if want_operand:
-            if tok.kind == "num":
-                out.append(("num", tok.value, tok.col))
-                roots.append(len(out) - 1)
+            if kind == "num":
+                roots.append(len(out))
+                out.append(("num", value, col))
                 want_operand = False
-            elif tok.kind == "name" and tokens[k + 1].text == "(" and not (
-                    implicit and tokens[k + 1].space and tok.value not in _CALLS):
-                _check_function(tok.value, tok.col)
-                ops.append(["call", tok.value, tok.col, 1])
+            elif kind == "name":
+                after = tokens[k + 1]
+                if after[1] == "(" and not (implicit and after[4] and value not in _CALLS):
+                    _check_function(value, col)
+                    ops.append(["call", value, col, 1, 0])
+                    depth += 1
+                    k += 1
+                else:
+                    if value in _FUNCTIONS or value in _BUILTIN_NAMES:
+                        raise _not_a_symbol(tokens, k)
+                    meaning = meanings.get(value)
+                    if meaning is None:
+                        meaning = meanings[value] = _resolve(value, col, resolve)
+                    if len(meaning) == 1:
+                        out.append((meaning[0][0], meaning[0][1], col))
+                    else:
+                        out.extend([(op, arg, col) for op, arg in meaning])
+                    roots.append(len(out) - 1)
+                    want_operand = False
+            elif text == "(":
+                ops.append(["(", "(", col, 0, 0])
                 depth += 1
-                k += 1
-            elif tok.kind == "name":
-                if tok.value in _FUNCTIONS or tok.value in _BUILTIN_NAMES:
-                    raise _not_a_symbol(tokens, k)
-                out.extend(_resolve(tok, resolve))
-                roots.append(len(out) - 1)
-                want_operand = False
-            elif tok.text == "(":
-                ops.append(["(", "(", tok.col, 0])
-                depth += 1
-            elif tok.text == "-":
-                ops.append(["neg", "-", tok.col, 0])
-            elif tok.text != "+":
+            elif text == "-":
+                ops.append(["neg", "-", col, 0, _NEG_PREC])
+            elif text != "+":
                 raise _unexpected(tokens, k, start, ops)
-            if depth > limits.max_depth:
-                raise FormulaError(f"parentheses are nested more than {limits.max_depth} deep",
-                                   column=tok.col)
+            if depth > max_depth:
+                raise FormulaError(f"parentheses are nested more than {max_depth} deep",
+                                   column=col)
         elif k == stop:
             break
-        elif tok.text in _BINARY:
-            _push_binary(tok.text, tok.col, ops, out, roots)
-            want_operand = True
-        elif tok.text in (")", ","):
-            while ops and ops[-1][0] in ("bin", "neg"):
+        elif text in _PRECEDENCE:  # reduce what binds at least as tightly (** is right-associative)
+            prec = _PRECEDENCE[text]
+            while ops:
+                above = ops[-1][4]  # 0 for '(' and calls
+                if above < prec or above == prec == 4:
+                    break
                 _reduce(ops.pop(), out, roots)
-            if tok.text == "," and not (ops and ops[-1][0] == "call"):
+            ops.append(["bin", text, col, 0, prec])
+            want_operand = True
+        elif text == ")" or text == ",":
+            while ops and ops[-1][4]:  # a binary operator or a negation
+                _reduce(ops.pop(), out, roots)
+            if text == "," and not (ops and ops[-1][0] == "call"):
                 raise FormulaError("unexpected ',': commas only separate the arguments of a "
-                                   "function", column=tok.col)
+                                   "function", column=col)
             if not ops:
-                raise FormulaError("unexpected ')': it has no matching '('", column=tok.col)
-            if tok.text == ",":
+                raise FormulaError("unexpected ')': it has no matching '('", column=col)
+            if text == ",":
                 ops[-1][3] += 1
                 want_operand = True
             else:
-                kind, name, col, count = ops.pop()
+                opener, name, at, count, _ = ops.pop()
                 depth -= 1
-                if kind == "call":
+                if opener == "call":
                     if count != _FUNCTIONS[name][0]:
-                        raise _arity_error(name, count, col)
-                    out.append(("call", name, col))
+                        raise _arity_error(name, count, at)
+                    out.append(("call", name, at))
                     del roots[len(roots) - count:]
                     roots.append(len(out) - 1)
-        elif tok.kind in ("num", "name") or tok.text == "(":
-            if not implicit or tok.kind == "num":
+        elif kind == "num" or kind == "name" or text == "(":
+            if not implicit or kind == "num":
                 raise _missing_operator(tokens, k, implicit)
-            if degrees and tok.value == "deg" and tokens[k - 1].kind == "num":
+            if degrees and value == "deg" and tokens[k - 1].kind == "num":
                 raise FormulaError(f"write {tokens[k - 1].text}deg without a space for an angle "
                                    "in degrees", column=tokens[k - 1].col)
-            _push_binary(" ", tok.col, ops, out, roots)
+            while ops:  # as for '*'
+                above = ops[-1][4]
+                if above < 2:
+                    break
+                _reduce(ops.pop(), out, roots)
+            ops.append(["bin", " ", col, 0, 2])
             used_implicit = want_operand = True
             continue  # read tok again, as the right operand
-        elif tok.text == "[":
+        elif text == "[":
             raise FormulaError(f"unexpected '[' after {tokens[k - 1].text!r}: subscripts like "
-                               "x[0] are not allowed", column=tok.col)
+                               "x[0] are not allowed", column=col)
         else:
-            raise FormulaError(f"unexpected {tok.text!r} after {tokens[k - 1].text!r}; "
-                               "expected an operator", column=tok.col)
+            raise FormulaError(f"unexpected {text!r} after {tokens[k - 1].text!r}; "
+                               "expected an operator", column=col)
         k += 1
     while ops:
         if ops[-1][0] in ("(", "call"):
             raise FormulaError(f"'(' at column {ops[-1][2]} is never closed; expected ')' at "
                                "the end", column=tok.col)
         _reduce(ops.pop(), out, roots)
-    code = tuple((op, tuple(arg) if op in ("add", "mul") else arg, col)
-                 for op, arg, col in filter(None, out))
+    code = tuple([ins if ins[0] not in _NARY else (ins[0], tuple(ins[1]), ins[2])
+                  for ins in out if ins is not None])
     return code, used_implicit
-
-
-def _push_binary(symbol: str, col: int, ops: list[list], out: list, roots: list[int]) -> None:
-    """Reduce the operators that bind at least as tightly, then push a binary operator."""
-    prec = _BINARY[symbol][2]
-    while ops and ops[-1][0] in ("bin", "neg"):
-        top = _BINARY[ops[-1][1]][2] if ops[-1][0] == "bin" else _NEG_PREC
-        if top < prec or (top == prec == 4):
-            break
-        _reduce(ops.pop(), out, roots)
-    ops.append(["bin", symbol, col, 0])
 
 
 def _missing_operator(tokens: list[_Token], k: int, implicit: bool) -> FormulaError:
@@ -423,7 +263,7 @@ def _not_a_symbol(tokens: list[_Token], k: int) -> FormulaError:
 
 def _reduce(entry: list, out: list, roots: list[int]) -> None:
     """Emit the instruction for an operator whose operands are complete."""
-    kind, symbol, col, _ = entry
+    kind, symbol, col = entry[0], entry[1], entry[2]
     if kind == "neg":
         out.append(("neg", None, col))
     else:
@@ -434,7 +274,7 @@ def _reduce(entry: list, out: list, roots: list[int]) -> None:
             flags = None
         elif left[0] == op:  # extend the chain a + b + ... in place
             out[roots[-1]] = None
-            flags = left[1] if isinstance(left[1], list) else list(left[1])
+            flags = left[1] if isinstance(left[1], list) else list(left[1])  # a spliced Formula's
             flags.append(flag)
         else:
             flags = [flag]
@@ -488,250 +328,22 @@ def _check_function(name: str, col: int) -> None:
                        f"{', '.join(_FUNCTIONS)}{multiply}", column=col)
 
 
-def _resolve(tok: _Token, resolve: Callable[[str], str | Formula] | None) -> list:
-    """Return the instructions a name stands for, asking the resolver first."""
-    result = tok.value
+def _resolve(name: str, col: int, resolve: Callable[[str], str | Formula] | None) -> tuple:
+    """Return the (op, arg) instructions a name (at column ``col``) stands for, asking the resolver first."""
+    result = name
     if resolve is not None:
         try:
-            result = resolve(tok.value)
+            result = resolve(name)
         except FormulaError as err:
             if err.column is None:
-                err.column = tok.col
+                err.column = col
             raise
     if isinstance(result, Formula):
-        return [(op, arg, tok.col) for op, arg, _ in result._code]
+        return tuple((op, arg) for op, arg, _ in result._code)
     if not isinstance(result, str) or not result.isidentifier() or result.startswith("_"):
-        raise TypeError(f"the resolver answered {result!r} for {tok.value!r}; "
+        raise TypeError(f"the resolver answered {result!r} for {name!r}; "
                         "expected a Formula or a symbol name")
-    return [("const" if result in _CONSTANTS else "name", result, tok.col)]
-
-
-# -- checking and compiling -------------------------------------------------
-
-
-def _arity(op: str, arg: object) -> int:
-    """Return how many operands an instruction takes from the stack."""
-    if op in ("num", "const", "name"):
-        return 0
-    if op in ("neg", "pow"):
-        return 1 if op == "neg" else 2
-    return _FUNCTIONS[arg][0] if op == "call" else len(arg) + 1
-
-
-def _pop(stack: list, count: int) -> list:
-    """Remove and return the top count items of a stack."""
-    items = stack[len(stack) - count:]
-    del stack[len(stack) - count:]
-    return items
-
-
-_LG2, _LG5 = math.log10(2), math.log10(5)
-_ZERO_SIZE = (0.0, 0.0, 0, 0, 0.0, None)
-
-
-def _log10(n: int) -> float:
-    return math.log10(n) if n > 1 else 0.0
-
-
-def _factor_2_5(n: int) -> tuple[int, int, int]:
-    """``n`` as 2**a * 5**b * r: (a, b, r)."""
-    a = b = 0
-    while n and n % 2 == 0:
-        n //= 2
-        a += 1
-    while n and n % 5 == 0:
-        n //= 5
-        b += 1
-    return a, b, n
-
-
-def _literal_size(num: _Number) -> tuple:
-    """The size of a number literal, counted by all the digits of the exact rational it is.
-
-    A size is (n, dx, a2, a5, inner, p): numbers of up to 10**n over the
-    denominator 2**a2 * 5**a5 * (a number of dx digits), besides numbers of
-    up to ``inner`` digits inside function calls and exponents; ``p`` is the
-    exact numerator of a bare literal (None otherwise). 1.000000000000000000000000000001
-    is (10**30 + 1)/10**30: 60 digits, not the 0 its float value suggests.
-    """
-    if not num.mant:
-        return _ZERO_SIZE
-    if num.exp >= 0:
-        a2 = a5 = 0
-        n = _log10(num.mant) + num.exp
-        p = num.mant * 10**num.exp if num.exp <= 400 else None
-        rest = 1
-    else:
-        places = -num.exp
-        v2, v5, _ = _factor_2_5(num.mant)
-        c2, c5 = min(v2, places), min(v5, places)
-        p = num.mant // (2**c2 * 5**c5)
-        n, a2, a5, rest = _log10(p), places - c2, places - c5, 1
-    if num.degrees:  # times pi/180 = pi/(2**2 * 3**2 * 5)
-        a2, a5, rest = a2 + 2, a5 + 1, 9
-    return (n, _log10(rest), a2, a5, 0.0, p if not num.degrees else None)
-
-
-def _den(size: tuple) -> float:
-    return size[1] + size[2] * _LG2 + size[3] * _LG5
-
-
-def _total(size: tuple) -> float:
-    """Roughly how many decimal digits the largest number sympy may build for an operand has."""
-    return max(size[0] + _den(size), size[4])
-
-
-def _reciprocal(size: tuple) -> tuple:
-    """The size of 1/x: its denominator becomes the numerator and its numerator a denominator
-    (exactly, 2s and 5s apart, for a bare literal: 1/5000 is 2**-3 * 5**-4)."""
-    if size is _ZERO_SIZE:
-        return size
-    n, _, _, _, inner, p = size
-    if p is not None:
-        a2, a5, rest = _factor_2_5(p)
-        return (_den(size), _log10(rest), a2, a5, inner, None)
-    return (_den(size), n, 0, 0, inner, None)
-
-
-def _sum_size(sizes: list[tuple]) -> tuple:
-    """The size of a sum: over the common denominator (2s and 5s to the largest power, the other
-    denominators multiplied), which is what sympy builds when it adds rationals (1/p + 1/q)."""
-    a2 = max(s[2] for s in sizes)
-    a5 = max(s[3] for s in sizes)
-    dx = sum(s[1] for s in sizes)
-    den = dx + a2 * _LG2 + a5 * _LG5
-    n = max(s[0] + den - _den(s) for s in sizes) + math.log10(len(sizes))
-    return (n, dx, a2, a5, sum(s[4] for s in sizes), None)
-
-
-def _product_size(sizes: list[tuple]) -> tuple:
-    """The size of a product: numerators and denominators multiplied."""
-    n = dx = inner = 0.0
-    a2 = a5 = 0
-    for s in sizes:
-        if s is not _ZERO_SIZE:
-            n, dx, a2, a5, inner = n + s[0], dx + s[1], a2 + s[2], a5 + s[3], inner + s[4]
-    return (n, dx, a2, a5, inner, None)
-
-
-def _power_size(base: tuple, exponent: tuple, power: float | None) -> tuple:
-    """The size of base**exponent. A constant exponent multiplies the base's size by its
-    magnitude, but never by less than 1: sympy builds the base before it raises it, so
-    ``(huge)**0`` still costs the huge number. A power with a variable exponent is an atom."""
-    if power is None:
-        return (0.0, 0.0, 0, 0, _total(base) + _total(exponent), None)
-    scaled = base if power >= 0 else _reciprocal(base)
-    m = max(1.0, abs(power))
-    return (scaled[0] * m, scaled[1] * m, math.ceil(scaled[2] * m), math.ceil(scaled[3] * m),
-            scaled[4] * m + _total(exponent), None)
-
-
-def _build(code: tuple, limits: Limits) -> tuple:
-    """Check a program's numbers and nesting, and compile it for numpy.
-
-    Three parallel stacks hold, per operand, its register, the size of the
-    numbers sympy may build for it (see :func:`_literal_size`: literals count
-    all the digits of their exact value, products add sizes, sums add the
-    denominators, constant powers multiply sizes) and its nesting of powers
-    and calls (which sympy handles recursively). Sizes never shrink when a
-    constant folds (``0*(huge)``, ``(huge)**0``): sympy builds what is
-    written. Constant subexpressions are folded here, under
-    errstate(over='raise'), so a constant that overflows is refused. The
-    compiled program is a register template (constants filled in), the
-    register of each name, steps (ufunc, in1, in2 or -1, out) and the
-    result register.
-
-    Returns (names, functions, op_count, program).
-    """
-    regs: list = []
-    slots: dict[str, int] = {}
-    steps: list[tuple] = []
-    functions: set[str] = set()
-    op_count = 0
-    stack: list[int] = []
-    sizes: list[tuple] = []
-    nests: list[int] = []
-
-    def new(value: object = None) -> int:
-        regs.append(value)
-        return len(regs) - 1
-
-    def apply(func: Callable, a: int, b: int = -1) -> int:
-        if regs[a] is not None and (b < 0 or regs[b] is not None):
-            return new(func(regs[a]) if b < 0 else func(regs[a], regs[b]))
-        steps.append((func, a, b, len(regs)))
-        return new()
-
-    col = None
-    try:
-        with np.errstate(over="raise", divide="ignore", invalid="ignore"):
-            for op, arg, col in code:
-                count = _arity(op, arg)
-                if count:
-                    args, parts = _pop(stack, count), _pop(sizes, count)
-                    nesting = max(_pop(nests, count))
-                    op_count += max(count - 1, 1)
-                if op == "name":
-                    if arg not in slots:
-                        slots[arg] = new()
-                    stack.append(slots[arg])
-                    sizes.append(_ZERO_SIZE)
-                    nests.append(0)
-                    continue
-                if op in ("num", "const"):
-                    value = _CONSTANTS[arg][1] if op == "const" else arg.base
-                    if op == "num" and arg.degrees:
-                        value = value * math.pi / 180
-                    size = _literal_size(arg) if op == "num" else _ZERO_SIZE
-                    reg, nesting = new(np.float64(value)), 0
-                elif op == "neg":
-                    reg, size = apply(np.negative, args[0]), parts[0]
-                elif op == "pow":
-                    power = None
-                    if regs[args[1]] is not None:
-                        power = float(regs[args[1]])
-                        _check_exponent(power, limits, col)
-                    reg, size, nesting = apply(np.power, *args), _power_size(*parts, power), nesting + 1
-                elif op == "call":
-                    functions.add(arg)
-                    reg = apply(_FUNCTIONS[arg][2], *args)
-                    size = (0.0, 0.0, 0, 0, sum(map(_total, parts)), None)
-                    nesting += 1
-                else:
-                    plus, minus = (np.add, np.subtract) if op == "add" else (np.multiply, np.divide)
-                    if op == "add":
-                        size = _sum_size(parts)
-                    else:
-                        size = _product_size([parts[0], *(_reciprocal(t) if inverse else t
-                                                          for t, inverse in zip(parts[1:], arg))])
-                    reg = args[0]
-                    for term, inverse in zip(args[1:], arg):
-                        reg = apply(minus if inverse else plus, reg, term)
-                if _total(size) > _MAX_DIGITS:
-                    raise FormulaError(f"numbers in this formula would grow to more than "
-                                       f"{_MAX_DIGITS} digits", column=col)
-                if nesting > limits.max_depth:
-                    raise FormulaError(f"powers and function calls are nested more than "
-                                       f"{limits.max_depth} deep", column=col)
-                stack.append(reg)
-                sizes.append(size)
-                nests.append(nesting)
-    except FloatingPointError:
-        raise FormulaError("a constant in this formula is too large (beyond 1.8e308)",
-                           column=col) from None
-    program = (tuple(regs), tuple(slots.items()), tuple(steps), stack[0])
-    return frozenset(slots), frozenset(functions), op_count, program
-
-
-def _check_exponent(power: float, limits: Limits, col: int | None) -> None:
-    """Refuse a constant exponent that is not finite or too large in size."""
-    shown = f"{power:.0f}" if power.is_integer() else repr(power)
-    if not math.isfinite(power):
-        raise FormulaError(f"exponent {shown} is not a finite number", column=col)
-    if abs(power) > limits.max_exponent:
-        limit = limits.max_exponent if power > 0 else -limits.max_exponent
-        size = "larger" if power > 0 else "smaller"
-        raise FormulaError(f"exponent {shown} is {size} than the limit {limit}", column=col)
+    return (("const" if result in _CONSTANTS else "name", result),)
 
 
 # -- formulas ---------------------------------------------------------------
@@ -748,7 +360,7 @@ class Formula:
     reading to show (``2*m2*l1``).
     """
 
-    __slots__ = ("_code", "_limits", "_program", "names", "functions", "op_count", "implicit")
+    __slots__ = ("_code", "_limits", "_program", "names", "functions", "op_count", "implicit", "_text")
     names: frozenset[str]
     functions: frozenset[str]
     op_count: int
@@ -756,10 +368,15 @@ class Formula:
 
     def __init__(self, code: tuple, limits: Limits, implicit: bool = False) -> None:
         names, functions, op_count, program = _build(code, limits)
-        for slot, value in (("_code", code), ("_limits", limits), ("_program", program),
-                            ("names", names), ("functions", functions), ("op_count", op_count),
-                            ("implicit", bool(implicit))):
-            object.__setattr__(self, slot, value)
+        init = object.__setattr__
+        init(self, "_code", code)
+        init(self, "_limits", limits)
+        init(self, "_program", program)
+        init(self, "names", names)
+        init(self, "functions", functions)
+        init(self, "op_count", op_count)
+        init(self, "implicit", bool(implicit))
+        init(self, "_text", None)  # str(self), made when first asked for
 
     def __setattr__(self, name: str, value: object = None) -> None:
         raise AttributeError("a Formula is immutable")
@@ -840,7 +457,7 @@ class Formula:
         value = np.asarray(regs[result])
         if not steps:  # the result may be a caller's array or a shared constant
             value = value.copy()
-        shapes = {np.shape(v) for v in values.values()}
+        shapes = {v.shape if type(v) is np.ndarray else np.shape(v) for v in values.values()}
         shape = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*shapes)
         return value if value.shape == shape else np.broadcast_to(value, shape).copy()
 
@@ -859,31 +476,39 @@ class Formula:
 
     def __str__(self) -> str:
         """Print the canonical form, parenthesised where needed, readable by sympy."""
+        if self._text is None:
+            object.__setattr__(self, "_text", self._print())
+        return self._text
 
+    def _print(self) -> str:
         def wrap(item: tuple[str, int], minimum: int) -> str:
             return item[0] if item[1] >= minimum else f"({item[0]})"
 
         stack: list[tuple[str, int]] = []
+        push = stack.append
         for op, arg, _ in self._code:
-            args = _pop(stack, _arity(op, arg))
-            if op == "num":
-                stack.append(_number_text(arg))
-            elif op in ("const", "name"):
-                stack.append((arg, _ATOM))
-            elif op == "neg":
-                stack.append(("-" + wrap(args[0], _POW), _NEG))
-            elif op == "pow":
-                stack.append((f"{wrap(args[0], _ATOM)}**{wrap(args[1], _POW)}", _POW))
-            elif op == "call":
-                stack.append((f"{arg}({', '.join(text for text, _ in args)})", _ATOM))
-            else:
+            if op == "name" or op == "const":
+                push((arg, _ATOM))
+            elif op == "num":
+                push(_number_text(arg))
+            elif op == "add" or op == "mul":
                 # minimum precedences: of the first operand, of the others
                 plus, minus, prec, first, rest = ((" + ", " - ", _ADD, _ADD, _MUL) if op == "add"
                                                   else ("*", "/", _MUL, _NEG, _POW))
+                args = stack[len(stack) - len(arg) - 1:]
+                del stack[len(stack) - len(arg) - 1:]
                 parts = [wrap(args[0], first)]
                 parts += [(minus if inverse else plus) + wrap(item, rest)
                           for item, inverse in zip(args[1:], arg)]
-                stack.append(("".join(parts), prec))
+                push(("".join(parts), prec))
+            elif op == "neg":
+                push(("-" + wrap(stack.pop(), _POW), _NEG))
+            elif op == "pow":
+                exponent = stack.pop()
+                push((f"{wrap(stack.pop(), _ATOM)}**{wrap(exponent, _POW)}", _POW))
+            else:  # call
+                args = _pop(stack, _FUNCTIONS[arg][0])
+                push((f"{arg}({', '.join(text for text, _ in args)})", _ATOM))
         return stack[0][0]
 
 
@@ -916,9 +541,196 @@ def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None =
     be written without '*' (``2 m2 l1``, ``2(a + b)``, ``(a)(b)``); the
     result's ``implicit`` attribute tells whether one was.
     """
+    fast = _parse_fast(text, resolve, limits, implicit, degrees)
+    if fast is not None:
+        return Formula(fast[0], limits, fast[1])
     tokens = _tokenize(text, limits, degrees)
     code, used = _parse(tokens, 0, len(tokens) - 1, resolve, limits, implicit, degrees)
     return Formula(code, limits, used)
+
+
+def _parse_fast(text: object, resolve: Callable[[str], str | Formula] | None, limits: Limits,
+                implicit: bool, degrees: bool) -> tuple[tuple, bool] | None:
+    """The program :func:`_parse` makes of an ASCII formula it accepts, read in one pass over the
+    pieces of the text (no token list); None for anything else, which the general reader
+    (:func:`_tokenize`, :func:`_parse`) then reads and, where it is wrong, reports.
+
+    It takes the common path of :func:`_parse` step by step and gives up at the first thing
+    that is not common: any character or operator outside the grammar, '[', ';', a name that
+    is refused or resolves with an error, a function that is not whitelisted, unbalanced
+    parentheses, two operands where no implicit product is allowed, the limits. Names are
+    resolved only once the whole text has been read, in reading order, so the resolver is asked
+    exactly what the general reader would ask it (a name it refuses is asked again by the
+    general reader, which reports the refusal).
+    """
+    if type(text) is not str or not text.isascii() or len(text) > limits.max_chars:
+        return None
+    pieces = _PIECES_RE.findall(text)
+    count = len(pieces)
+    if count > limits.max_tokens or not count:
+        return None
+    numbers, digits, operands = _NUMBERS, limits.max_int_digits, _OPERANDS
+    out: list = []
+    roots: list[int] = []
+    ops: list[list] = []
+    emit, root = out.append, roots.append
+    depth = 0
+    max_depth = limits.max_depth
+    want_operand = True
+    used_implicit = False
+    pos = 0  # where the current piece starts
+    i = 0
+    try:
+        while i < count:
+            space, num, name, op, bad = pieces[i]
+            col = pos + len(space) + 1
+            if want_operand:
+                if name:
+                    pos = col - 1 + len(name)
+                    i += 1
+                    if i < count and pieces[i][3] == "(" and not (
+                            implicit and pieces[i][0] and name not in _CALLS):
+                        if name not in _FUNCTIONS:
+                            return None
+                        ops.append(["call", name, col, 1, 0])
+                        depth += 1
+                        if depth > max_depth:
+                            return None
+                        pos += len(pieces[i][0]) + 1
+                        i += 1
+                        continue
+                    if name not in operands:
+                        if name in _FUNCTIONS or name in _BUILTIN_NAMES or name == "deg":
+                            return None
+                        _name(name, col, [])  # raises for a refused name
+                        if len(operands) >= _MEMO_SIZE:
+                            operands.clear()
+                        if len(name) <= _MEMO_TEXT:
+                            operands.add(name)
+                    root(len(out))
+                    emit(("name", name, col))  # resolved at the end
+                    want_operand = False
+                    continue
+                if num:
+                    pos = col - 1 + len(num)
+                    i += 1
+                    is_deg = i < count and pieces[i][2] == "deg" and not pieces[i][0]
+                    if is_deg:
+                        if not degrees:
+                            return None
+                        pos += 3
+                        i += 1
+                    value = numbers.get((num, is_deg, digits))
+                    if value is None:
+                        value = _number(num, is_deg, col, limits)
+                        _remember(numbers, (num, is_deg, digits), value)
+                    root(len(out))
+                    emit(("num", value, col))
+                    want_operand = False
+                    continue
+                if op == "(":
+                    ops.append(["(", "(", col, 0, 0])
+                    depth += 1
+                    if depth > max_depth:
+                        return None
+                elif op == "-":
+                    ops.append(["neg", "-", col, 0, _NEG_PREC])
+                elif op != "+":
+                    return None
+                pos = col
+                i += 1
+                continue
+            if op:
+                prec = _PRECEDENCE.get(op)
+                if prec is None:
+                    if op != ")" and op != ",":
+                        return None
+                    while ops and ops[-1][4]:
+                        _reduce(ops.pop(), out, roots)
+                    if not ops:
+                        return None
+                    if op == ",":
+                        if ops[-1][0] != "call":
+                            return None
+                        ops[-1][3] += 1
+                        want_operand = True
+                    else:
+                        opener, fname, at, n_args, _ = ops.pop()
+                        depth -= 1
+                        if opener == "call":
+                            if n_args != _FUNCTIONS[fname][0]:
+                                return None
+                            emit(("call", fname, at))
+                            del roots[len(roots) - n_args:]
+                            root(len(out) - 1)
+                    pos = col
+                    i += 1
+                    continue
+                pos = col - 1 + len(op)
+                i += 1
+            elif not implicit or not (name or op == "("):  # a number after an operand, or bad
+                return None
+            else:  # an implicit product, as '*'; the operand is read next
+                prec = 2
+                op = " "
+                used_implicit = True
+            while ops:  # reduce what binds at least as tightly (as _reduce does)
+                top = ops[-1]
+                above = top[4]
+                if above < prec or above == prec == 4:
+                    break
+                ops.pop()
+                if top[0] == "neg":
+                    emit(("neg", None, top[2]))
+                else:
+                    kind, flag, _ = _BINARY[top[1]]
+                    del roots[-1]
+                    left = out[roots[-1]]
+                    if kind == "pow":
+                        emit(("pow", None, top[2]))
+                    elif left[0] == kind:  # extend the chain a + b + ... in place
+                        out[roots[-1]] = None
+                        left[1].append(flag)
+                        emit((kind, left[1], top[2]))
+                    else:
+                        emit((kind, [flag], top[2]))
+                roots[-1] = len(out) - 1
+            ops.append(["bin", op, col, 0, prec])
+            want_operand = True
+    except (FormulaError, TypeError):  # refused (the general reader says why)
+        return None
+    if want_operand:
+        return None
+    while ops:
+        if ops[-1][0] in ("(", "call"):
+            return None
+        _reduce(ops.pop(), out, roots)
+    # the names, resolved in reading order now that the text is known to be read: the resolver
+    # is asked what the general reader asks it, no more
+    code: list = []
+    meanings: dict[str, tuple] = {}
+    try:
+        for ins in out:
+            if ins is None:
+                continue
+            op = ins[0]
+            if op == "name":
+                meaning = meanings.get(ins[1])
+                if meaning is None:
+                    meaning = meanings[ins[1]] = _resolve(ins[1], ins[2], resolve)
+                    if len(meaning) > 1 and meaning[-1][0] in _NARY:
+                        return None  # a spliced chain may join the next operator's (see _reduce)
+                if len(meaning) == 1:
+                    code.append((meaning[0][0], meaning[0][1], ins[2]))
+                else:
+                    code.extend([(o, arg, ins[2]) for o, arg in meaning])
+            elif op in _NARY:
+                code.append((op, tuple(ins[1]), ins[2]))
+            else:
+                code.append(ins)
+    except (FormulaError, TypeError):  # the general reader asks again and reports it
+        return None
+    return tuple(code), used_implicit
 
 
 def _spaced_product(prev: _Token, tok: _Token) -> bool:

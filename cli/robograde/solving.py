@@ -26,6 +26,8 @@ import yaml
 from .engine import answer_key
 from .engine.answers import SYMMETRIC_ASKS, combination_angles
 from .engine.numeric import compile_robot
+from .engine.numeric_kinematics import KINEMATIC_ASKS, needed_symbols, numeric_answer
+from .engine.readable_dynamics import readable_dynamics
 from .engine.simplify import symmetric_from_upper, tidy_matrix
 from .limits import time_budget
 
@@ -38,6 +40,8 @@ from .spec import ProblemSpec, nearest
 __all__ = ["Solution", "Values", "solve", "parse_values", "written_decimals"]
 
 _NUMERIC_ASKS = ("mass_matrix", "velocity_terms", "gravity_terms", "joint_torques")
+#: Readable dynamics keys from one shared M, V, G (False: each question derived and simplified alone, as before).
+READABLE_PARTS = True
 
 #: Floating-point results smaller than this fraction of their scale (the largest magnitude in the
 #: same answer, or in the key's other numeric answers) are rounding noise and print as 0.
@@ -200,6 +204,23 @@ def solve(
                 numeric_robot = compile_robot(robot, {s.name: float(v) for s, v in numeric_values.items()})
             answer = _numeric_answer(numeric_robot, robot, q.ask, numeric_values)
             answers.append((q.id, symmetric_from_upper(answer) if symmetric else answer))
+            continue
+        if q.at is None and q.ask in KINEMATIC_ASKS and not robot.trajectory and needed_symbols(robot, q) <= numeric_values.keys():
+            # every value given: kinematic and Cartesian answers by numpy (engine.numeric_kinematics)
+            try:
+                result = numeric_answer(robot, q, {s.name: float(v) for s, v in numeric_values.items()})
+            except EngineError:
+                raise EngineError(f"question {q.id} is undefined at these values (a singular configuration?)") from None
+            if result is not None:
+                answer = sp.ImmutableMatrix(result.shape[0], result.shape[1], [sp.Float(float(x), 15) for x in result.ravel()])
+                answers.append((q.id, symmetric_from_upper(answer) if symmetric else answer))
+                continue
+        if not subs and q.at is None and q.ask in _NUMERIC_ASKS and not robot.trajectory and READABLE_PARTS:
+            # one readable M, V, G per robot, and tau = M qdd + V + G from them (engine.readable_dynamics)
+            with time_budget(REFERENCE_BUDGET, f"solving question {q.id}"):
+                answer, answer_notes = readable_dynamics(robot, q.ask, angles, budget)
+            notes += answer_notes
+            answers.append((q.id, answer))
             continue
         with time_budget(REFERENCE_BUDGET, f"solving question {q.id}"):
             # substituting first keeps most expressions small; the Cartesian ones are built compactly first

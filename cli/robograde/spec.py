@@ -34,7 +34,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from .errors import Complaint, FormulaError, SpecError
+from .errors import Complaint, FormulaError, PackGivenError, SpecError
 from .safeexpr import Formula, parse_formula
 from .verdicts import MISTAKES
 from .yamlio import YamlLimits, load_yaml, read_text, top_level_keys
@@ -455,6 +455,8 @@ class ProblemSpec:
             text = read_text(source, error=SpecError, max_bytes=limits.max_bytes)
             return cls.from_text(text, source=source, limits=limits)
         except SpecError:
+            if _sealed_pack(source):  # robograde seal's output: one line saying so, not every key it lacks
+                raise PackGivenError(source) from None
             hint = None if submission is None else _swapped(source, os.fspath(submission), limits)
             if hint is None:
                 raise
@@ -1577,6 +1579,33 @@ def _pi_form(value: sp.Expr) -> str | None:
         return None
     ratio = sp.Rational(value) / 180
     return sp.sstr(ratio * sp.pi) if ratio.q <= 12 else None
+
+
+def _sealed_pack(source: str) -> bool:
+    """Whether the file at ``source`` is a sealed pack (robograde.pack): named ``*.rgpack``
+    (``.rgpack.gz``), or its first bytes (decompressed, for gzip data) hold the pack's
+    ``format: robograde-pack`` marker. Looks only into a regular file, at most 64 KB of it."""
+    import stat as _stat
+    import zlib
+
+    try:
+        if not _stat.S_ISREG(os.stat(source).st_mode):
+            return False  # a missing file, a folder or a FIFO: read_text's error says what it is
+        if source.endswith((".rgpack", ".rgpack.gz")):
+            return True
+        fd = os.open(source, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        with os.fdopen(fd, "rb") as handle:  # (not blocking: the file may have been swapped for a FIFO)
+            if not _stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                return False
+            head = handle.read(65536)
+    except OSError:
+        return False
+    if head.startswith(b"\x1f\x8b"):
+        try:
+            head = zlib.decompressobj(16 + zlib.MAX_WBITS).decompress(head, 4096)
+        except zlib.error:
+            return False
+    return head.lstrip().startswith(b"{") and b'"robograde-pack"' in head[:4096]
 
 
 def _swapped(problem: str, submission: str, limits: YamlLimits) -> str | None:

@@ -9,7 +9,8 @@ id, the student id and the parameter's name::
     k       = int.from_bytes(HMAC-SHA256(secret, message)[:8], "big") mod (number of values)
     value   = the k-th value: low + k * step on a grid, or choices[k]
 
-so a student gets the same numbers every time and on every machine, and nobody can
+(an e-mail address as student id is case-folded first: ``Ann@Uni.EDU`` and ``ann@uni.edu`` are
+one student) so a student gets the same numbers every time and on every machine, and nobody can
 tell another student's numbers without the secret. The secret is the stripped bytes
 of ``--secret-file FILE`` or of the environment variable ``ROBOGRADE_SECRET``;
 without one a varied problem is refused (never silently the same for everyone).
@@ -119,8 +120,17 @@ def _student(student: Any, problem: ProblemSpec) -> str:
     return text
 
 
+def draw_key(student: str) -> str:
+    """The student id a version is drawn from: an e-mail address (an id holding ``@``) case-folded,
+    since LMSs and Gradescope do not keep its letter case (``Ann@Uni.EDU`` is ``ann@uni.edu``);
+    any other id as it is."""
+    return student.strip().casefold() if "@" in student else student
+
+
 def draw_index(secret: bytes, problem_id: str, student: str, name: str, count: int) -> int:
-    """The index of a varied parameter's value for one student (see the module docstring)."""
+    """The index of a varied parameter's value for one student (see the module docstring; the
+    student id is :func:`draw_key`'s)."""
+    student = draw_key(student)
     message = b"\x00".join((DOMAIN, problem_id.encode("utf-8"), student.encode("utf-8", "surrogatepass"), name.encode("utf-8")))
     digest = hmac.new(secret, message, hashlib.sha256).digest()
     return int.from_bytes(digest[:8], "big") % count

@@ -22,7 +22,7 @@ import sympy as sp
 from ..spec import Robot
 from .chain import ZERO, body_poses, chain, dot, matmul, matvec, transpose
 
-__all__ = ["lagrange"]
+__all__ = ["christoffel_coefficients", "lagrange"]
 
 
 @lru_cache(maxsize=32)
@@ -69,3 +69,29 @@ def lagrange(robot: Robot) -> tuple[sp.ImmutableMatrix, sp.ImmutableMatrix, sp.I
         V.append(sp.Add(*terms))
     return sp.ImmutableMatrix(M), sp.ImmutableMatrix(V), sp.ImmutableMatrix(G)
 
+
+def christoffel_coefficients(M: sp.MatrixBase, q) -> dict[tuple[int, int, int], sp.Expr]:
+    """The coefficients of V(q, qd) = sum_{i <= j} C_kij qd_i qd_j from M(q) (Craig eq. 6.59, 0-based keys).
+
+    With c_kij = (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) / 2 (Christoffel symbols, symmetric in
+    i, j): C_kii = c_kii and C_kij = 2 c_kij for i < j. Only the upper triangle of the
+    symmetric M is read. Coefficients that are 0 as written are left out.
+    """
+    n = M.shape[0]
+    cache: dict = {}
+
+    def dM(a: int, b: int, k: int) -> sp.Expr:
+        key = (min(a, b), max(a, b), k)
+        if key not in cache:
+            cache[key] = sp.diff(M[key[0], key[1]], q[k])
+        return cache[key]
+
+    out = {}
+    for k in range(n):
+        for i in range(n):
+            for j in range(i, n):
+                c = (dM(k, j, i) + dM(k, i, j) - dM(i, j, k)) / 2
+                c = c if i == j else 2 * c
+                if c != 0:
+                    out[k, i, j] = c
+    return out

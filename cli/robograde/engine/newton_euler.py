@@ -22,16 +22,16 @@ that trick: they are the true kinematic ones.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable, Sequence
 
 import sympy as sp
 
 from ..spec import Robot
 from .chain import ZERO, ZERO3, Vec, add, chain, cross, matvec, scale, tmatvec
 
-__all__ = ["Program", "dynamics_program", "LinkMotion", "link_motion", "newton_euler", "newton_euler_tau", "mass_matrix_ne", "dynamics_ne"]
+__all__ = ["LinkMotion", "Program", "dynamics_ne", "dynamics_program", "link_motion", "mass_matrix_ne", "newton_euler", "newton_euler_tau"]
 
 _Z = (ZERO, ZERO, sp.Integer(1))
 
@@ -151,6 +151,10 @@ def dynamics_ne(robot: Robot) -> tuple[sp.ImmutableMatrix, sp.ImmutableMatrix, s
 class Program:
     """A compact exact form: assignments x_k = e_k (in order), then outputs written over the x_k.
 
+    The x_k are symbols named ``%x0``, ``%x1``, ...: no problem can declare such a name (a
+    symbol name starts with a letter), so they never capture a joint variable or parameter
+    called ``x1``, and, being plain named symbols, they are the same in every process.
+
     Common subexpressions of the recursion are shared instead of repeated, so
     the operation count stays small where the fully substituted expressions
     would be enormous.
@@ -172,7 +176,7 @@ class Program:
 
 
 class _Interner:
-    """Names every non-trivial vector component once (x0, x1, ...), reusing names for repeats."""
+    """Names every non-trivial vector component once (%x0, %x1, ...), reusing names for repeats."""
 
     def __init__(self):
         self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
@@ -183,7 +187,7 @@ class _Interner:
             return e
         name = self.names.get(e)
         if name is None:
-            name = sp.Symbol(f"x{len(self.assignments)}", real=True)
+            name = sp.Symbol(f"%x{len(self.assignments)}", real=True)  # no declarable name starts with %
             self.assignments.append((name, e))
             self.names[e] = name
         return name

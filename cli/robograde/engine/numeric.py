@@ -11,6 +11,10 @@ with the same recursion as :mod:`.newton_euler` (Craig eqs. 6.45-6.53),
 on floats for one sample and vectorised over the samples of a batch. M is
 obtained by running the recursion for the N unit accelerations at once,
 stacked into the batch.
+
+The fast numeric path is :mod:`.compiled` (one compiled kernel per robot, built from the
+exact program); this recursion is kept as its independent check and as the baseline of
+``make bench``.
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ from sympy.polys.orderings import lex
 from sympy.polys.rings import PolyRing
 
 from ..errors import ResourceLimitError
-from ..limits import time_budget
+from ..limits import SAFETY_NET_SECONDS, expanded_terms, time_budget
 
 __all__ = [
     "SAFETY_SECONDS", "TIDY_WORK", "SafetyNetWarning", "Work", "WorkExhausted", "equal_parts", "is_zero",
@@ -120,13 +120,23 @@ def equal_parts(a: tuple, b: tuple) -> bool:
     return _reduce(na * db - nb * da, pa + pb) == 0
 
 
-def is_zero(expr: sp.Expr, budget: float | None = 2.0) -> bool | None:
-    """True or False if ``expr`` is identically zero, None if that is not settled within ``budget`` s."""
+#: :func:`is_zero` leaves an expression whose expansion would have more terms than this untested (None).
+ZERO_TEST_TERMS = 20_000
+
+
+def is_zero(expr: sp.Expr, budget: float | None = SAFETY_NET_SECONDS) -> bool | None:
+    """True or False if ``expr`` is identically zero; None if it is outside the normal form or too
+    large to test: its expansion would have more than :data:`ZERO_TEST_TERMS` terms, counted
+    before trying (:func:`robograde.limits.expanded_terms`), so the answer never depends on the clock.
+
+    ``budget`` is only a wall-clock safety net in seconds: if it fires, ResourceLimitError is
+    raised (a stated timeout), never None. ``budget=None``: unbounded, neither clock nor size limit.
+    """
+    if budget is not None and expanded_terms(as_expr(expr), ZERO_TEST_TERMS) > ZERO_TEST_TERMS:
+        return None
     try:
         with time_budget(budget, "symbolic zero test"):
             return normal_parts(expr)[0] == 0
-    except ResourceLimitError:
-        return None
     except (sp.PolynomialError, TypeError, ValueError, ZeroDivisionError):
         return None
 

@@ -1,0 +1,443 @@
+"""One compiled kernel per robot: tau, M, V and G from the compact Newton-Euler program.
+
+    tau = M(q) qdd + V(q, qd) + G(q)                   Kernel.tau (one call per batch)
+    M(q), V(q, qd), G(q)                               Kernel.dynamics (one call per batch)
+
+The kernel is built from exact straight-line programs of the engine's Newton-Euler recursion
+(Craig eqs. 6.45-6.53, every vector component named once, as in
+:func:`.newton_euler.dynamics_program`): one program for tau, one for M (row-major), V
+and G. Before compiling:
+
+- constants are folded exactly: the programs are sympy expressions, so products with 0,
+  1 or -1, sums with 0, cos(-pi/2) and the like are gone before any float is made
+  (the numpy recursion of :mod:`.numeric` computes cos(-pi/2) = 6.1e-17 instead);
+- assignments that no output uses are dropped, and common subexpressions are shared
+  (the program's own names, then symengine's CSE or, for numpy, one name per sin/cos).
+
+Backends (``BACKENDS``), chosen on measurement (``make bench``, section ``kernel``):
+
+- ``"llvm"``: symengine's ``Lambdify(..., backend="llvm", cse=True)``, native code
+  through LLVM's JIT. The default when symengine has LLVM support.
+- ``"numpy"``: one generated Python function over arrays (columns of samples), or over
+  Python floats for one sample. The fallback when symengine is not installed.
+
+Reproducibility. Neither backend uses fast-math: symengine creates its LLVM builder
+with empty fast-math flags and emits separate multiplies and adds (no ``fmuladd``), and
+LLVM's default floating-point fusion contracts only ``fmuladd``, so every operation is an
+IEEE-754 double operation in an order fixed by the program and the symengine version
+(the same values in processes with different hash seeds: tests/test_compiled_kernel.py).
+sin and cos come from the C library, as ``math.cos`` does in the numpy recursion's
+one-sample path; a C library may round them differently on another CPU, as numpy's
+vectorised sin and cos may. The two backends agree to about 1e-15 relative, not to the
+last bit. Verdicts do not hang on those bits: a numeric question's correct values are
+computed at 30 digits elsewhere, the reference answers are evaluated from their exact
+expressions, and where the comparison uses this kernel (the "expressed in another frame"
+check of a Cartesian question) values are matched with tolerances far above rounding.
+
+Cost. Building the programs and compiling them takes about 0.1 s (2 DOF) to 1 s (6 DOF)
+per robot and process, so the kernel pays where a robot is evaluated at many points;
+one evaluation (``solve --at``) is cheaper with the numpy recursion of :mod:`.numeric`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+import sympy as sp
+
+from ..errors import EngineError
+from ..spec import Robot
+from .chain import ZERO
+from .newton_euler import Program, newton_euler_tau
+from .numeric import MissingValues
+
+__all__ = ["BACKENDS", "Kernel", "BoundKernel", "compile_kernel", "dynamics_kernel", "default_backend", "tau_program", "mvg_program"]
+
+BACKENDS = ("llvm", "numpy")
+
+
+class _Names:
+    """Names every non-trivial vector component of the recursion once, reusing names for repeats.
+
+    The names are ``%0``, ``%1``, ...: no problem can call a symbol so, which keeps them apart
+    from a joint variable or parameter called ``x1`` (the engine's own program uses x0, x1, ...).
+    """
+
+    def __init__(self):
+        self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
+        self.names: dict[sp.Expr, sp.Symbol] = {}
+
+    def one(self, e: sp.Expr) -> sp.Expr:
+        if e.is_Atom or (e.is_Mul and len(e.args) == 2 and e.args[0].is_Number and e.args[1].is_Atom):
+            return e
+        name = self.names.get(e)
+        if name is None:
+            name = sp.Symbol(f"%{len(self.assignments)}", real=True)
+            self.assignments.append((name, e))
+            self.names[e] = name
+        return name
+
+    def __call__(self, v: tuple) -> tuple:
+        return tuple(self.one(e) for e in v)
+
+
+def tau_program(robot: Robot) -> Program:
+    """tau(q, qd, qdd) of ``robot`` (gravity included) as one compact Program with N outputs."""
+    names = _Names()
+    tau = newton_euler_tau(robot, robot.qd, robot.qdd, gravity=True, intern=names)
+    return Program(tuple(names.assignments), tuple(tau))
+
+
+def mvg_program(robot: Robot) -> Program:
+    """M (row-major; column j is tau for qdd = e_j, qd = 0, no gravity), V (qdd = 0, no gravity)
+    and G (qd = qdd = 0) of ``robot`` as one compact Program with N N + 2 N outputs."""
+    n, names = robot.dof, _Names()
+    zeros = [ZERO] * n
+    columns = []
+    for j in range(n):
+        unit = [ZERO] * n
+        unit[j] = sp.Integer(1)
+        columns.append(newton_euler_tau(robot, zeros, unit, gravity=False, intern=names))
+    V = newton_euler_tau(robot, robot.qd, zeros, gravity=False, intern=names)
+    G = newton_euler_tau(robot, zeros, zeros, gravity=True, intern=names)
+    M = [columns[c][r] for r in range(n) for c in range(n)]
+    return Program(tuple(names.assignments), tuple(M) + tuple(V) + tuple(G))
+
+
+def _live(program: Program) -> Program:
+    """``program`` without the assignments that no output needs (the recursion names whole vectors)."""
+    needed: set = set()
+    for e in program.outputs:
+        needed |= e.free_symbols
+    kept = []
+    for symbol, expr in reversed(program.assignments):
+        if symbol in needed:
+            kept.append((symbol, expr))
+            needed |= expr.free_symbols
+    return Program(tuple(reversed(kept)), program.outputs)
+
+
+@lru_cache(maxsize=32)
+def _program(robot: Robot, which: str) -> tuple[tuple[sp.Symbol, ...], Program]:
+    """(inputs, live program) of ``robot``'s tau (``which="tau"``) or M, V, G (``"mvg"``), shared by the backends.
+
+    Raises EngineError when the dynamics use a symbol that is neither a joint variable, a
+    rate nor a parameter (a prescribed trajectory is substituted after, not here).
+    """
+    parameters = tuple(p.symbol for p in robot.parameters)
+    q, qd, qdd = tuple(robot.q), tuple(robot.qd), tuple(robot.qdd)
+    if which == "tau":
+        args, program = q + qd + qdd + parameters, _live(tau_program(robot))
+    else:
+        args, program = q + qd + parameters, _live(mvg_program(robot))
+    free = set().union(*(e.free_symbols for _, e in program.assignments), *(e.free_symbols for e in program.outputs))
+    extra = free - set(args) - {symbol for symbol, _ in program.assignments}
+    if extra:
+        raise EngineError(f"the dynamics depend on {', '.join(sorted(s.name for s in extra))}, "
+                          "which is neither a joint variable nor a parameter")
+    return args, program
+
+
+@lru_cache(maxsize=1)
+def _symengine():
+    """The symengine module if it is installed and has LLVM, else None."""
+    try:
+        import symengine
+    except ImportError:
+        return None
+    return symengine if getattr(symengine, "have_llvm", False) else None
+
+
+def default_backend() -> str:
+    """``"llvm"`` when symengine with LLVM is installed, ``"numpy"`` otherwise."""
+    return "llvm" if _symengine() is not None else "numpy"
+
+
+# --------------------------------------------------------------------------- numpy backend
+
+
+_FUNCTIONS = {"sin": (math.sin, np.sin), "cos": (math.cos, np.cos), "tan": (math.tan, np.tan),
+              "exp": (math.exp, np.exp), "log": (math.log, np.log), "sqrt": (math.sqrt, np.sqrt),
+              "Abs": (abs, np.abs), "atan2": (math.atan2, np.arctan2)}
+
+
+class _Printer:
+    """Prints a program as Python statements over named columns, evaluated left to right.
+
+    Numbers become doubles once (``float`` of the exact rational, correctly rounded); integer
+    powers become products; every call of sin, cos, ... gets a name of its own, once.
+    """
+
+    def __init__(self, names: dict):
+        self.names = dict(names)  # symbol -> Python name
+        self.lines: list[str] = []
+        self.calls: dict[sp.Expr, str] = {}
+
+    def name(self, symbol: sp.Symbol) -> str:
+        if symbol not in self.names:
+            raise EngineError(f"the compiled kernel has no value for {symbol}")
+        return self.names[symbol]
+
+    def __call__(self, e: sp.Expr) -> str:
+        if e.is_Symbol:
+            return self.name(e)
+        if e.is_Number or e.is_NumberSymbol:
+            value = float(e)
+            if not math.isfinite(value):
+                raise EngineError(f"the compiled kernel cannot use the constant {e}")
+            return repr(value) if value >= 0 else f"({value!r})"
+        if e.is_Add:
+            terms = [self(t) for t in e.args]
+            return "(" + " + ".join(terms) + ")"
+        if e.is_Mul:
+            coeff, factors = e.as_coeff_mul()
+            body = " * ".join(self(f) for f in factors)
+            if coeff == 1:
+                return f"({body})"
+            if coeff == -1:
+                return f"(-({body}))"
+            return f"({self(coeff)} * {body})"
+        if e.is_Pow:
+            base, exp = e.args
+            if exp.is_Integer and 0 < exp <= 8:
+                b = self(base)
+                return "(" + " * ".join([b] * int(exp)) + ")"
+            if exp.is_Integer and -8 <= exp < 0:
+                b = self(base)
+                return "(1.0 / (" + " * ".join([b] * int(-exp)) + "))"
+            if exp == sp.S.Half:
+                return self._call("sqrt", (base,), e)
+            return f"({self(base)} ** {self(exp)})"
+        name = type(e).__name__
+        if name in _FUNCTIONS:
+            return self._call(name, e.args, e)
+        raise EngineError(f"the compiled kernel cannot evaluate {name}")
+
+    def _call(self, fn: str, args: Sequence[sp.Expr], key: sp.Expr) -> str:
+        if key not in self.calls:
+            text = f"{fn}({', '.join(self(a) for a in args)})"
+            self.calls[key] = f"_f{len(self.calls)}"
+            self.lines.append(f"    {self.calls[key]} = {text}")
+        return self.calls[key]
+
+    def assign(self, symbol: sp.Symbol, e: sp.Expr) -> None:
+        text = self(e)
+        target = f"_x{len(self.names)}"
+        self.names[symbol] = target
+        self.lines.append(f"    {target} = {text}")
+
+
+def _numpy_source(args: Sequence[sp.Symbol], program: Program) -> str:
+    """Python source of ``def kernel(a0, a1, ...)`` returning the outputs as a tuple."""
+    printer = _Printer({s: f"a{k}" for k, s in enumerate(args)})
+    for symbol, expr in program.assignments:
+        printer.assign(symbol, expr)
+    outputs = [printer(e) for e in program.outputs]
+    header = f"def kernel({', '.join(f'a{k}' for k in range(len(args)))}):"
+    return "\n".join([header, *printer.lines, f"    return ({', '.join(outputs)},)", ""])
+
+
+def _numpy_function(args: Sequence[sp.Symbol], program: Program) -> Callable[[np.ndarray], np.ndarray]:
+    """inputs (B, len(args)) -> outputs (B, n_outputs), by the generated source."""
+    source = _numpy_source(args, program)
+    code = compile(source, "<robograde compiled kernel>", "exec")
+    scalar_ns = {name: fns[0] for name, fns in _FUNCTIONS.items()}
+    array_ns = {name: fns[1] for name, fns in _FUNCTIONS.items()}
+    exec(code, scalar_ns)  # trusted: generated here from the engine's own program, never from input
+    exec(code, array_ns)
+    one, many = scalar_ns["kernel"], array_ns["kernel"]
+    width = len(program.outputs)
+
+    def one_row(row: np.ndarray) -> np.ndarray:
+        try:
+            return np.array([one(*row.tolist())], dtype=float).reshape(1, width)
+        except (ArithmeticError, ValueError):  # math's domain errors: numpy's inf and nan instead
+            return many_rows(row[None])
+
+    def many_rows(x: np.ndarray) -> np.ndarray:
+        out = np.empty((x.shape[0], width))
+        with np.errstate(all="ignore"):
+            for k, column in enumerate(many(*np.ascontiguousarray(x.T))):
+                out[:, k] = column
+        return out
+
+    def evaluate(x: np.ndarray) -> np.ndarray:
+        return one_row(x[0]) if x.shape[0] == 1 else many_rows(x)
+
+    evaluate.one = one_row  # type: ignore[attr-defined]
+    evaluate.source = source  # type: ignore[attr-defined]
+    return evaluate
+
+
+# --------------------------------------------------------------------------- llvm backend
+
+
+def _symengine_function(args: Sequence[sp.Symbol], program: Program, backend: str = "llvm") -> Callable[[np.ndarray], np.ndarray]:
+    """inputs (B, len(args)) -> outputs (B, n_outputs), by symengine's Lambdify (LLVM, or its
+    interpreted ``"lambda"`` backend, which ``make bench`` measures for comparison)."""
+    se = _symengine()
+    if se is None:
+        raise EngineError("the llvm backend needs symengine with LLVM support (pip install symengine)")
+    values: dict = {}  # symengine knows symbols by name only: the program's names are %0, %1, ...
+    for symbol, expr in program.assignments:
+        values[se.Symbol(symbol.name)] = se.sympify(expr).xreplace(values)
+    outputs = [se.sympify(e).xreplace(values) for e in program.outputs]
+    fn = se.Lambdify([se.Symbol(s.name) for s in args], outputs, backend=backend, cse=True, real=True)
+    width = len(outputs)
+
+    def one(row: np.ndarray) -> np.ndarray:
+        """One sample, a contiguous float row: straight into the compiled function."""
+        out = np.empty((1, width))
+        fn.unsafe_real(row, out[0])
+        return out
+
+    def evaluate(x: np.ndarray) -> np.ndarray:
+        if x.shape[0] == 1:
+            return one(np.ascontiguousarray(x[0]))
+        return np.asarray(fn(np.ascontiguousarray(x)), dtype=float).reshape(x.shape[0], width)
+
+    evaluate.one = one  # type: ignore[attr-defined]
+    return evaluate
+
+
+#: the backends by name; "lambda" (symengine's interpreter) only for measuring, never the default
+_BUILDERS = {"llvm": _symengine_function, "numpy": _numpy_function,
+             "lambda": lambda args, program: _symengine_function(args, program, "lambda")}
+
+
+# --------------------------------------------------------------------------- the kernel
+
+
+@dataclass(frozen=True, eq=False)
+class Kernel:
+    """The compiled tau and M, V, G of one robot, its parameters taken as inputs.
+
+    Inputs, per sample: q, qd, qdd (tau) or q, qd (M, V, G), then the values of
+    ``parameters`` (names, in this order). Built by :func:`compile_kernel`.
+    """
+
+    robot: Robot
+    backend: str
+
+    @cached_property
+    def n(self) -> int:
+        return self.robot.dof
+
+    @cached_property
+    def parameters(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.robot.parameters)
+
+    @cached_property
+    def tau_function(self) -> Callable[[np.ndarray], np.ndarray]:
+        """(B, 3N + P) -> (B, N): tau; compiled on first use."""
+        return _BUILDERS[self.backend](*_program(self.robot, "tau"))
+
+    @cached_property
+    def mvg_function(self) -> Callable[[np.ndarray], np.ndarray]:
+        """(B, 2N + P) -> (B, N N + 2 N): M row-major, V, G; compiled on first use."""
+        return _BUILDERS[self.backend](*_program(self.robot, "mvg"))
+
+    def bind(self, values: Mapping[str, float] | None = None) -> "BoundKernel":
+        """This kernel with its parameters held at ``values`` (by name); MissingValues names any left out."""
+        values = values or {}
+        missing = [p for p in self.parameters if p not in values]
+        if missing:
+            raise MissingValues(f"the dynamics need values for: {', '.join(sorted(missing))}")
+        return BoundKernel(self, np.array([float(values[p]) for p in self.parameters], dtype=float))
+
+    def dynamics_at(self, values: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M (K, N, N), V (K, N, 1), G (K, N, 1)) at K points given by name (q, qd and parameters)."""
+        names = tuple(s.name for s in self.robot.q + self.robot.qd) + self.parameters
+        k = max((np.size(values[name]) for name in names), default=1)
+        x = np.empty((k, len(names)))
+        for col, name in enumerate(names):
+            x[:, col] = values[name]
+        return _split(self.mvg_function(x), self.n, column=True)
+
+
+def _split(out: np.ndarray, n: int, column: bool = False):
+    B = out.shape[0]
+    M = out[:, : n * n].reshape(B, n, n)
+    V, G = out[:, n * n : n * n + n], out[:, n * n + n :]
+    if column:
+        V, G = V[..., None], G[..., None]
+    return M, V, G
+
+
+@dataclass(frozen=True, eq=False)
+class BoundKernel:
+    """A :class:`Kernel` with numbers for its parameters: the interface of :class:`.numeric.NumericRobot`."""
+
+    kernel: Kernel
+    parameter_values: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.kernel.n
+
+    def _row(self, arrays: Sequence) -> np.ndarray | None:
+        """One sample's inputs as one contiguous float row, when ``arrays`` are float arrays of shape
+        (N,) or all (1, N) (the common case: no conversion, no broadcasting); None otherwise."""
+        n, shape = self.kernel.n, getattr(arrays[0], "shape", None)
+        if shape != (n,) and shape != (1, n):
+            return None
+        for a in arrays:
+            if type(a) is not np.ndarray or a.shape != shape or a.dtype != np.float64:
+                return None
+        if shape == (n,):
+            return np.concatenate((*arrays, self.parameter_values))
+        return np.concatenate((*arrays, self.parameter_values[None]), axis=1)[0]
+
+    def _inputs(self, arrays: Sequence) -> np.ndarray:
+        """One row per sample: the arrays side by side (broadcast), then the parameter values."""
+        n = self.kernel.n
+        parts = [np.asarray(a, dtype=float) for a in arrays]
+        rows = max(1 if p.ndim < 2 else p.shape[0] for p in parts)
+        x = np.empty((rows, n * len(parts) + len(self.parameter_values)))
+        for k, p in enumerate(parts):
+            x[:, k * n : (k + 1) * n] = p
+        x[:, n * len(parts) :] = self.parameter_values
+        return x
+
+    def tau(self, q, qd, qdd) -> np.ndarray:
+        """Joint torques/forces for q, qd, qdd of shape (N,) (one sample) or (B, N); returns (B, N)."""
+        row = self._row((q, qd, qdd))
+        if row is not None:
+            return self.kernel.tau_function.one(row)
+        return self.kernel.tau_function(self._inputs((q, qd, qdd)))
+
+    def dynamics(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M (B, N, N), V (B, N), G (B, N)) at q, qd of shape (N,) or (B, N), in one call."""
+        row = self._row((q, qd))
+        out = self.kernel.mvg_function.one(row) if row is not None else self.kernel.mvg_function(self._inputs((q, qd)))
+        return _split(out, self.kernel.n)
+
+
+def compile_kernel(robot: Robot, backend: str | None = None) -> Kernel:
+    """The compiled kernel of ``robot`` (cached per robot and backend; the default backend if None).
+
+    tau and M, V, G are each compiled when first evaluated; EngineError then for a robot whose
+    dynamics use a symbol that is neither a joint variable, a rate nor a parameter.
+    """
+    backend = backend or default_backend()
+    if backend in ("llvm", "lambda") and _symengine() is None:
+        raise EngineError("the llvm backend needs symengine with LLVM support (pip install symengine)")
+    if backend not in _BUILDERS:
+        raise EngineError(f"unknown kernel backend {backend!r}; known: {', '.join(_BUILDERS)}")
+    return _compile(robot, backend)
+
+
+@lru_cache(maxsize=32)
+def _compile(robot: Robot, backend: str) -> Kernel:
+    return Kernel(robot, backend)
+
+
+def dynamics_kernel(robot: Robot, values: Mapping[str, float] | None = None, backend: str | None = None) -> BoundKernel:
+    """The compiled kernel of ``robot`` with its parameters at ``values`` (by name), like
+    :func:`.numeric.compile_robot`: ``.tau(q, qd, qdd)`` and ``.dynamics(q, qd)``."""
+    return compile_kernel(robot, backend).bind(values)
+

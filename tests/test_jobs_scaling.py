@@ -1,0 +1,89 @@
+"""Grading with more workers changes nothing but the time: `grade --jobs 2` writes byte for byte
+what `grade --jobs 1` writes, every file of the output folder, records included (the workers
+write and sign their own records; the parent writes none of them but the ones it makes itself)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+import robograde.batch as batch
+from class_factory import PROBLEMS, make_class
+from conftest import PROBLEMS as PROBLEM_DIR
+from robograde.commands import cli
+
+PROBLEM_FILES = [str(PROBLEM_DIR / f"{p}.yaml") for p in PROBLEMS]
+
+
+def _grade(klass: Path, out: Path, cache: Path, jobs: int, *extra: str):
+    result = CliRunner().invoke(cli, ["grade", *PROBLEM_FILES, "--submissions", str(klass), "--out", str(out),
+                                      "--cache", str(cache), "--jobs", str(jobs), "--time-limit", "30", *extra])
+    assert result.exit_code == 0, result.output
+    return result
+
+
+def _files(out: Path) -> dict[str, bytes]:
+    """Every file of an output folder by its path inside it."""
+    found = {}
+    for root, _, names in os.walk(out):
+        for name in names:
+            path = Path(root) / name
+            found[path.relative_to(out).as_posix()] = path.read_bytes()
+    return found
+
+
+@pytest.fixture(scope="module")
+def klass(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("class")
+    make_class(folder, size=18)  # correct, mistaken, malformed and hostile students (a share of each kind)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def one_job(klass, tmp_path_factory):
+    """The class graded by one worker: (output folder, reference cache)."""
+    out, cache = tmp_path_factory.mktemp("one"), tmp_path_factory.mktemp("cache")
+    _grade(klass, out, cache, 1)
+    return out, cache
+
+
+def test_two_jobs_write_the_same_files_as_one_byte_for_byte(klass, one_job, tmp_path):
+    out, cache = one_job
+    _grade(klass, tmp_path / "two", cache, 2)
+    one, two = _files(out), _files(tmp_path / "two")
+    assert sorted(one) == sorted(two)
+    assert len([f for f in one if f.startswith("records/")]) == 18
+    different = sorted(f for f in one if one[f] != two[f])
+    assert different == []
+
+
+def test_a_deep_queue_and_more_workers_lose_no_student_and_change_no_byte(klass, one_job, tmp_path, monkeypatch):
+    """Tasks are sent ahead to each worker (here 3 behind the one it grades); every
+    student still gets exactly one record, the same as with one worker."""
+    out, cache = one_job
+    monkeypatch.setattr(batch, "QUEUED_PER_WORKER", 3)
+    _grade(klass, tmp_path / "deep", cache, 2)
+    one, deep = _files(out), _files(tmp_path / "deep")
+    assert sorted(one) == sorted(deep)
+    assert [f for f in one if one[f] != deep[f]] == []
+    students = {json.loads(one[f])["student"] for f in one if f.startswith("records/")}
+    assert len(students) == 18
+
+
+def test_records_written_by_the_workers_are_signed_and_reused_by_the_next_run(klass, one_job, tmp_path):
+    """The workers sign their records with the user's key: the next run verifies and reuses every one."""
+    _, cache = one_job
+    out = tmp_path / "out"
+    _grade(klass, out, cache, 2)
+    before = _files(out)
+    run = batch.read_run(out)
+    assert len(run.records) == 18 and not run.missing and not run.stale
+    assert all(batch.verified(r, batch.signing_key()) for r in run.records.values())
+    inodes = {f.name: f.stat().st_ino for f in (out / "records").glob("*.json")}
+    _grade(klass, out, cache, 2)
+    assert {f.name: f.stat().st_ino for f in (out / "records").glob("*.json")} == inodes  # reused, not written again
+    assert _files(out) == before
