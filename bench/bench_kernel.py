@@ -73,7 +73,8 @@ def _pinocchio(robot):
     return pin, model, model.createData()
 
 
-def run(quick: bool) -> None:
+def run(quick: bool) -> dict:
+    """Print the section; return {row: {"before": us, "after": us (LLVM kernel, else the best kernel), "peer": us or None}}."""
     print("== kernel: one compiled kernel per robot (Puma 560, 6 DOF, numeric)")
     robot = ProblemSpec.from_file(ROOT / "problems" / "puma560.yaml").robot
     llvm_available = compiled._symengine() is not None
@@ -129,6 +130,7 @@ def run(quick: bool) -> None:
     else:
         peers = {}
         print("  Pinocchio: not installed (an optional peer: pip install pin)")
+    figures: dict = {}
     names = ["numpy recursion (before)", *(f"kernel, {b}" for b in kernels)]
     print(f"  {'task':22} " + " ".join(f"{n:>26}" for n in names) + f" {'Pinocchio':>12}  target")
     for row, make in rows.items():
@@ -148,4 +150,7 @@ def run(quick: bool) -> None:
         llvm = us.get("kernel, llvm")
         verdict = "" if target is None or llvm is None else f">= {target}x: {'met' if base / llvm >= target else 'NOT met'}"
         print(f"  {row:22} " + " ".join(f"{c:>26}" for c in cells) + f" {pin_cell}  {verdict}")
+        after = llvm if llvm is not None else min(us[f"kernel, {b}"] for b in kernels)
+        figures[row] = {"before": base, "after": after, "peer": us.get("Pinocchio")}
     print()
+    return figures

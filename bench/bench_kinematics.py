@@ -9,6 +9,10 @@ Rows:
   two 6-joint arms: the bundled numeric Puma 560 and a Puma-like arm with symbolic lengths;
   also a 6-joint arm with generic (not 0 / 90 degree) twists, the hard case.
 - the readable 6-DOF key: ``robograde solve problems/puma560.yaml`` as a process.
+
+The old paths take minutes on some questions; every "before" figure is cut (``--cut``, 60 s by
+default, 30 s with ``--quick``) and printed as "> 60 s (cut)", so the section ends in bounded time.
+The old ``solve --at`` path is run on a few questions only (``BEFORE_QUESTIONS``).
 """
 
 from __future__ import annotations
@@ -87,6 +91,9 @@ _OLD_PATH = _OLD.format(switch="KINEMATIC_ASKS = frozenset()")  # kinematic answ
 _OLD_KEY = _OLD.format(switch="READABLE_PARTS = False")  # tau derived and simplified on its own
 
 
+#: the questions the old solve --at path is run on (it is cut at ``cut`` seconds each)
+BEFORE_QUESTIONS = {False: ["T0N", "J0", "JdN", "Mx"], True: ["T0N", "JdN", "Mx"]}
+
 CPU: dict[str, float] = {}  # the last process's CPU seconds (user + system), robust to a loaded machine
 
 
@@ -114,7 +121,7 @@ def _show(seconds: float | None, cut: float) -> str:
     return f"{seconds:.2f} s (cpu {CPU['last']:.2f})"
 
 
-def solve_at_section(tmp: Path, quick: bool, cut: float) -> None:
+def solve_at_section(tmp: Path, quick: bool, cut: float) -> dict:
     arm = seven_joint_arm(tmp / "seven.yaml")
     print("== kinematic and Cartesian questions, solve --at with every value given, 7-joint arm (process)")
     import_s, _ = _process(["--help"], old=False, cut=60)
@@ -125,23 +132,33 @@ def solve_at_section(tmp: Path, quick: bool, cut: float) -> None:
     print(f"  all {len(data['questions'])} questions in one call, numeric path: {_show(after, cut)} (exit {rc})")
     print(f"  {'question':10} {'before (symbolic, then substituted)':>36} {'after (numeric)':>22} {'ratio':>8}")
     chosen = ["T0N", "vN", "J0", "JdN", "Mx"] if quick else [q["id"] for q in data["questions"]]
+    figures = {"cut": cut, "all in one call": after, "after": {}, "before": {}}
     for qid in chosen:
         new, _ = _process(["solve", str(arm), "-q", qid, *at], old=False, cut=cut)
         new_text, new_cpu = _show(new, cut), CPU["last"]
+        figures["after"][qid] = new
+        if qid not in BEFORE_QUESTIONS[quick]:
+            print(f"  {qid:10} {'(not run)':>36} {new_text:>22} {'-':>8}", flush=True)
+            continue
         old, _ = _process(["solve", str(arm), "-q", qid, *at], old=True, cut=cut)
+        figures["before"][qid] = old
         # CPU ratio where both finished (the machine is shared); wall-clock bound where the old one was cut
         ratio = f">{cut / new:.0f}x" if old is None and new else (f"{CPU['last'] / new_cpu:.1f}x" if new else "-")
         print(f"  {qid:10} {_show(old, cut):>36} {new_text:>22} {ratio:>8}", flush=True)
     print()
+    return figures
 
 
-def symbolic_section(tmp: Path, quick: bool) -> None:
+def symbolic_section(tmp: Path, quick: bool, cut: float) -> dict:
+    """Each derivation timed in this process; the old ones cut at ``cut`` s (printed "> cut")."""
     import importlib
 
     import sympy as sp
     from robograde.engine import reference
     from robograde.engine.chain import body_poses, chain
     from robograde.engine.newton_euler import link_motion
+    from robograde.errors import ResourceLimitError
+    from robograde.limits import time_budget
     from robograde.spec import ProblemSpec
     from sympy.core.cache import clear_cache
 
@@ -170,10 +187,12 @@ def symbolic_section(tmp: Path, quick: bool) -> None:
     arms = [("Puma 560 (numeric)", puma), ("Puma-like (symbolic lengths)", symbolic),
             ("generic twists (numeric, standard DH)", generic)]
     print(f"  {'arm':38} {'question':8} {'before s':>9} {'ops':>9} {'after s':>8} {'ops':>9}")
+    figures: dict = {"cut": cut}
     for label, data in arms:
         data = dict(data, questions=_questions(6, KINEMATIC_QUESTIONS))
         spec = ProblemSpec.from_mapping(data)
         worst = {False: 0.0, True: 0.0}
+        was_cut = False
         for q in spec.questions:
             row = []
             for analytic in (False, True):
@@ -185,34 +204,50 @@ def symbolic_section(tmp: Path, quick: bool) -> None:
                     fn.cache_clear()
                 clear_cache()  # sympy's own: each derivation from scratch
                 start = time.perf_counter()
-                m = reference(spec.robot, q)
+                try:
+                    with time_budget(None if analytic else cut, "the old derivation"):
+                        m = reference(spec.robot, q)
+                except ResourceLimitError:
+                    clear_cache()
+                    was_cut = True
+                    row += [math.inf, 0]
+                    continue
                 seconds = time.perf_counter() - start
                 worst[analytic] = max(worst[analytic], seconds)
                 row += [seconds, sum(sp.count_ops(e) for e in m)]
-            print(f"  {label:38} {q.id:8} {row[0]:9.2f} {row[1]:9d} {row[2]:8.2f} {row[3]:9d}", flush=True)
+            before = f"{'> %.0f' % cut if row[0] == math.inf else '%.2f' % row[0]:>9}"
+            print(f"  {label:38} {q.id:8} {before} {row[1]:9d} {row[2]:8.2f} {row[3]:9d}", flush=True)
         jacobian_module.ANALYTIC_DERIVATIVE = True
-        print(f"  {label:38} {'slowest':8} {worst[False]:9.2f} {'':9} {worst[True]:8.2f}   (target <= 10 s)")
+        slowest = f"> {cut:.0f} (cut)" if was_cut else f"{worst[False]:.2f}"
+        print(f"  {label:38} {'slowest':8} {slowest:>9} {'':9} {worst[True]:8.2f}   (target <= 10 s)")
+        figures[label] = {"before": None if was_cut else worst[False], "after": worst[True]}
     print()
+    return figures
 
 
-def readable_key_section(quick: bool, cut: float) -> None:
+def readable_key_section(quick: bool, cut: float) -> dict:
     print("== readable 6-DOF key: robograde solve problems/puma560.yaml (process; before: tau derived and tidied alone)")
     args = ["solve", str(ROOT / "problems" / "puma560.yaml")]
-    for _ in range(1 if quick else 2):
+    befores, afters = [], []
+    for _ in range(1):  # tens of seconds each: one round
         before, _ = _process(args, old=_OLD_KEY, cut=cut)
         before_text, before_cpu = _show(before, cut), CPU["last"]
         after, rc = _process(args, old=False, cut=cut)
+        befores.append(before), afters.append(after)
         ratio = f"{before_cpu / CPU['last']:.2f}x cpu" if before else "-"
         print(f"  before {before_text}  after {_show(after, cut)}  {ratio}  (exit {rc}; target <= 10 s)")
     print()
+    worst = lambda xs: None if None in xs else max(xs)  # noqa: E731 (a cut run counts as the slowest)
+    return {"cut": cut, "before": worst(befores), "after": worst(afters)}
 
 
-def run(quick: bool, cut: float | None = None) -> None:
-    cut = cut or (60.0 if quick else 300.0)
+def run(quick: bool, cut: float | None = None) -> dict:
+    """Print the section; return {"solve --at": ..., "symbolic": ..., "key": ...} (seconds; None: cut)."""
+    cut = cut or (30.0 if quick else 60.0)
     with tempfile.TemporaryDirectory() as tmp:
-        solve_at_section(Path(tmp), quick, cut)
-        symbolic_section(Path(tmp), quick)
-        readable_key_section(quick, cut)
+        return {"solve --at": solve_at_section(Path(tmp), quick, cut),
+                "symbolic": symbolic_section(Path(tmp), quick, cut),
+                "key": readable_key_section(quick, 2 * cut)}
 
 
 if __name__ == "__main__":

@@ -61,7 +61,7 @@ def _heavy_submissions(folder: Path) -> tuple[Path, Path, Path]:
     return light, heavy, again
 
 
-def _read_vs_derive(quick: bool) -> None:
+def _read_vs_derive(quick: bool) -> dict:
     import sympy as sp
 
     from robograde.refcache import ReferenceCache
@@ -96,9 +96,12 @@ def _read_vs_derive(quick: bool) -> None:
           f"read / derive {read / derive:.3f}")
     print(f"  the same answers as printed text ({chars / 1e6:.2f} MB): print {write_text:5.2f} s, read {read_text:5.2f} s "
           f"(text read / derive {read_text / derive:.1f}; serial read is {read_text / read:.0f}x faster)")
+    return {"derive": derive, "read": read, "read text": read_text, "kB": size / 1e3}
 
 
-def run(quick: bool) -> None:
+def run(quick: bool) -> dict:
+    """Print the section; return the medians in seconds by row key ("numpy", "craig again", ...) and,
+    under "cache", the Puma reference's read and derive seconds."""
     print("== start-up: robograde as a process against `python -c \"import numpy\"` (median of alternating runs)")
     rounds = 3 if quick else 7
     with tempfile.TemporaryDirectory() as tmp:
@@ -140,8 +143,9 @@ def run(quick: bool) -> None:
             print(f"  {label:46s} {med[k]:7.3f} s   {med[k] / base:6.2f}x numpy")
         print(f"  repeated check / numpy import: {med['craig again'] / base:.2f} (target: at most 2.5); "
               f"first Puma check {med['puma first']:.2f} s (target: at most 5 s)")
-    _read_vs_derive(quick)
+    figures = dict(med, cache=_read_vs_derive(quick))
     print()
+    return figures
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ import sympy as sp
 from sympy.printing.mathml import MathMLPresentationPrinter
 from sympy.printing.pretty.pretty_symbology import greek_unicode
 
+from .errors import ResourceLimitError
 from .escape import html_text
 from .parse import NotRead, Unreadable, entry_label
 from .report import decimals, describe, display_form
@@ -260,7 +261,7 @@ def _render(make) -> list[str] | None:
     """The MathML fragments of one entry, or None when it cannot be rendered (it is then shown as written)."""
     try:
         return expression_parts(make())
-    except MemoryError:
+    except (MemoryError, ResourceLimitError):  # a safety net that fired is a stated timeout, never a silent omission
         raise
     except Exception:  # noqa: BLE001 -- a rendering problem never changes a grade: the entry is shown as written
         return None

@@ -8,12 +8,28 @@ sample points with 40 significant digits (mpmath, through sympy's evalf) and
 says whether they agree there. The work is bounded by counts, never by time:
 at most :data:`MAX_POINTS` points, and only for expressions of at most
 :data:`MAX_ANSWER_OPS` / :data:`MAX_REFERENCE_OPS` operations.
+
+The 40-digit values are those of ``sp.N(expr.xreplace(point), 40)``
+(:func:`_value`), but substituting into a sympy expression rebuilds it node
+by node, which costs milliseconds per point. So each expression is first
+compiled once (:func:`_compile`; the reference's entries are remembered) into
+a straight-line program over mpmath's floating-point numbers, run at sympy's
+precision of 40 digits (136 bits) and again at :data:`_HIGH` bits. The
+difference of the two runs bounds, with a wide safety factor, how far any
+40-digit evaluation of the expression (sympy's included) is from the true
+value; where that cannot change the outcome at a point (the comparison is
+far from its threshold, no argument is near a pole or a branch point of its
+function, every value is real and finite), the outcome is the fast one.
+Anything else (a function the program does not know, an imaginary value, a
+near-tie) is decided at that point by :func:`_value` itself, so an outcome
+is always the one the sympy evaluation gives.
 """
 
 from __future__ import annotations
 
 from typing import Mapping, Sequence
 
+import mpmath.libmp as mp
 import numpy as np
 import sympy as sp
 
@@ -23,6 +39,16 @@ MAX_POINTS = 8
 MAX_ANSWER_OPS = 4_000
 MAX_REFERENCE_OPS = 8_000
 DIGITS = 40
+
+#: sympy's precision for 40 digits (``mpmath.libmp.dps_to_prec(40)``), and a higher one.
+_LOW = mp.dps_to_prec(DIGITS)
+_HIGH = _LOW + 64
+#: A fast outcome stands only when the quantity it depends on is farther from the threshold (or a
+#: pole, or a branch point) than this many times the difference of the two runs ...
+_SAFETY = 2.0**24
+#: ... plus this fraction of the magnitudes involved (covers rounding to doubles, 2**-53).
+_RELATIVE = 2.0**-40
+_RND = mp.round_nearest
 
 
 def _value(expr: sp.Expr, point: Mapping[sp.Symbol, sp.Float]) -> complex | None:
@@ -36,6 +62,201 @@ def _value(expr: sp.Expr, point: Mapping[sp.Symbol, sp.Float]) -> complex | None
         return complex(v)
     except (TypeError, ValueError):
         return None
+
+
+# -- straight-line programs over mpmath numbers ------------------------------------------------
+
+
+class _Unsupported(Exception):
+    """An expression (or a value) the fast evaluation does not handle: sympy decides."""
+
+
+def _wrap1(f):
+    return lambda x, prec: f(x, prec, _RND)
+
+
+#: sympy function -> (mpmath function of (x, prec), what must stay away from 0 for the value
+#: to be continuous there: "x" the argument, "cos"/"sin" of the argument, "1-x2" for 1 - x**2).
+_UNARY = {
+    sp.sin: (_wrap1(mp.mpf_sin), None), sp.cos: (_wrap1(mp.mpf_cos), None),
+    sp.tan: (_wrap1(mp.mpf_tan), "cos"),
+    sp.sec: (lambda x, p: mp.mpf_div(mp.fone, mp.mpf_cos(x, p + 10, _RND), p, _RND), "cos"),
+    sp.csc: (lambda x, p: mp.mpf_div(mp.fone, mp.mpf_sin(x, p + 10, _RND), p, _RND), "sin"),
+    sp.cot: (lambda x, p: mp.mpf_div(mp.fone, mp.mpf_tan(x, p + 10, _RND), p, _RND), "sin"),
+    sp.asin: (_wrap1(mp.mpf_asin), "1-x2"), sp.acos: (_wrap1(mp.mpf_acos), "1-x2"),
+    sp.atan: (_wrap1(mp.mpf_atan), None),
+    sp.sinh: (_wrap1(mp.mpf_sinh), None), sp.cosh: (_wrap1(mp.mpf_cosh), None),
+    sp.tanh: (_wrap1(mp.mpf_tanh), None),
+    sp.exp: (_wrap1(mp.mpf_exp), None), sp.log: (_wrap1(mp.mpf_log), "x"),
+    sp.Abs: (lambda x, p: mp.mpf_abs(x), None),
+    sp.sign: (lambda x, p: mp.from_int(mp.mpf_sign(x)), "x"),
+}
+
+
+def _compile(expr: sp.Basic) -> tuple:
+    """A straight-line program computing ``expr``: (instructions, symbols, result register).
+
+    Instructions are (kind, register(s), constant): "sym" (a symbol's value), "num" (a sympy
+    number, converted at the run's precision), "add"/"mul" (n-ary, in sympy's argument order),
+    "pow", "powi" (an integer power), "f" (a function of one argument), "atan2". A subexpression
+    that occurs more than once is computed once. Raises _Unsupported for anything else."""
+    code: list = []
+    regs: dict = {}
+    symbols: list = []
+    stack: list = [(expr, False)]
+    while stack:
+        node, ready = stack.pop()
+        if node in regs:
+            continue
+        args = node.args
+        if not ready and args and not node.is_Number:
+            stack.append((node, True))
+            stack.extend((a, False) for a in reversed(args) if a not in regs)
+            continue
+        if node.is_Symbol:
+            ins = ("sym", node, None)
+            symbols.append(node)
+        elif node.is_Integer or node.is_Rational or node.is_Float:
+            ins = ("num", None, node)
+        elif node is sp.pi or node is sp.E:
+            ins = ("num", None, node)
+        elif node.is_Add or node.is_Mul:
+            ins = ("add" if node.is_Add else "mul", tuple(regs[a] for a in args), None)
+        elif node.is_Pow:
+            base, exponent = args
+            if exponent.is_Integer:
+                ins = ("powi", regs[base], int(exponent))
+            else:
+                ins = ("pow", (regs[base], regs[exponent]), None)
+        elif node.func in _UNARY and len(args) == 1:
+            ins = ("f", regs[args[0]], node.func)
+        elif node.func is sp.atan2 and len(args) == 2:
+            ins = ("atan2", (regs[args[0]], regs[args[1]]), None)
+        else:
+            raise _Unsupported(type(node).__name__)
+        regs[node] = len(code)
+        code.append(ins)
+    return tuple(code), tuple(dict.fromkeys(symbols)), regs[expr]
+
+
+def _number(x: sp.Basic, prec: int) -> tuple:
+    if x.is_Float:
+        return x._mpf_
+    if x.is_Integer:
+        return mp.from_int(int(x.p))
+    if x.is_Rational:
+        return mp.from_rational(int(x.p), int(x.q), prec, _RND)
+    return mp.mpf_pi(prec, _RND) if x is sp.pi else mp.mpf_e(prec, _RND)
+
+
+def _run(program: tuple, point: Mapping, prec: int, guards: list) -> tuple:
+    """The program's value at ``point`` (symbol -> mpf) with ``prec`` bits; the quantities that must
+    stay away from 0 are appended to ``guards``. Raises for anything that is not real and finite."""
+    code, _, result = program
+    regs: list = []
+    put = regs.append
+    add, mul, div = mp.mpf_add, mp.mpf_mul, mp.mpf_div
+    for kind, arg, const in code:
+        if kind == "sym":
+            put(point[arg])
+        elif kind == "num":
+            put(_number(const, prec))
+        elif kind == "add":
+            v = regs[arg[0]]
+            for j in arg[1:]:
+                v = add(v, regs[j], prec, _RND)
+            put(v)
+        elif kind == "mul":
+            v = regs[arg[0]]
+            for j in arg[1:]:
+                v = mul(v, regs[j], prec, _RND)
+            put(v)
+        elif kind == "powi":
+            x = regs[arg]
+            if const < 0:
+                guards.append(x)
+            put(mp.mpf_pow_int(x, const, prec, _RND))
+        elif kind == "pow":
+            x, y = regs[arg[0]], regs[arg[1]]
+            guards.append(x)  # a branch point (and a pole) at 0; negative bases are refused
+            if mp.mpf_sign(x) <= 0:
+                raise _Unsupported("a power of a base that is not positive")
+            put(mp.mpf_pow(x, y, prec, _RND))
+        elif kind == "f":
+            x = regs[arg]
+            func, guard = _UNARY[const]
+            if guard == "x":
+                guards.append(x)
+            elif guard == "cos":
+                guards.append(mp.mpf_cos(x, prec, _RND))
+            elif guard == "sin":
+                guards.append(mp.mpf_sin(x, prec, _RND))
+            elif guard == "1-x2":
+                guards.append(mp.mpf_sub(mp.fone, mp.mpf_mul(x, x, prec, _RND), prec, _RND))
+            put(func(x, prec))
+        else:  # atan2(y, x): the branch cut along x < 0, y = 0, and the origin
+            y, x = regs[arg[0]], regs[arg[1]]
+            guards.append(y)
+            if mp.mpf_sign(x) <= 0:
+                guards.append(x)
+            put(mp.mpf_atan2(y, x, prec, _RND))
+    value = regs[result]
+    if value in (mp.finf, mp.fninf, mp.fnan):
+        raise _Unsupported("not finite")
+    return value
+
+
+def _fast(program: tuple, low: Mapping, high: Mapping) -> tuple[float, float] | None:
+    """(the value as a double, a bound on the distance of a 40-digit evaluation from it); None
+    when the fast evaluation cannot say (a guard too close to 0, anything not real and finite)."""
+    g_low: list = []
+    g_high: list = []
+    try:
+        v_low = _run(program, low, _LOW, g_low)
+        v_high = _run(program, high, _HIGH, g_high)
+    except (_Unsupported, ArithmeticError, ValueError, KeyError, OverflowError):
+        return None
+    for a, b in zip(g_low, g_high):
+        size = abs(mp.to_float(b))
+        if a in (mp.finf, mp.fninf, mp.fnan) or b in (mp.finf, mp.fninf, mp.fnan):
+            return None
+        if size <= _SAFETY * abs(mp.to_float(mp.mpf_sub(a, b, 53, _RND))) + 2.0**-100 * (1.0 + size):
+            return None
+    value = mp.to_float(v_high)
+    return value, _SAFETY * abs(mp.to_float(mp.mpf_sub(v_low, v_high, 53, _RND)))
+
+
+#: The programs of reference entries (and of answers), by expression; bounded, emptied when full.
+_PROGRAMS: dict = {}
+_PROGRAMS_KEPT = 4096
+#: Sample values read as sympy reads them (``Float(repr(x), 40)``), at both precisions.
+_VALUES: dict = {}
+_VALUES_KEPT = 8192
+
+
+def _program(expr: sp.Basic, remember: bool) -> tuple | None:
+    found = _PROGRAMS.get(expr) if remember else None
+    if found is None:
+        try:
+            found = _compile(expr)
+        except _Unsupported:
+            found = ()
+        if remember:
+            if len(_PROGRAMS) >= _PROGRAMS_KEPT:
+                _PROGRAMS.clear()
+            _PROGRAMS[expr] = found
+    return found or None
+
+
+def _read(x: float) -> tuple:
+    found = _VALUES.get(x)
+    if found is None:
+        text = repr(x)
+        found = (mp.from_str(text, _LOW, _RND), mp.from_str(text, _HIGH, _RND))
+        if len(_VALUES) >= _VALUES_KEPT:
+            _VALUES.clear()
+        _VALUES[x] = found
+    return found
 
 
 def agrees_precisely(
@@ -57,11 +278,34 @@ def agrees_precisely(
     if not len(points) or answer_ops > MAX_ANSWER_OPS or reference_ops > MAX_REFERENCE_OPS:
         return None
     names = {s.name for s in answer.free_symbols | reference.free_symbols}
+    given = [n for n in names if n in symbols and n in values]
+    fast_a, fast_b = _program(answer, False), _program(reference, True)
     for i in list(points)[:MAX_POINTS]:
-        point = {symbols[n]: sp.Float(repr(float(values[n][i])), DIGITS) for n in names if n in symbols and n in values}
-        a, b = _value(answer, point), _value(reference, point)
-        if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
-            return None  # cannot be evaluated there: no evidence either way
-        if abs(a.real - b.real) > rtol * max(scale, abs(b.real), 1.0):
+        floats = {n: float(values[n][i]) for n in given}
+        outcome = None
+        if fast_a is not None and fast_b is not None:
+            low, high = {}, {}
+            for n, x in floats.items():
+                low[symbols[n]], high[symbols[n]] = _read(x)
+            outcome = _decide(_fast(fast_a, low, high), _fast(fast_b, low, high), scale, rtol)
+        if outcome is None:  # the fast evaluation cannot tell: as sympy evaluates it
+            point = {symbols[n]: sp.Float(repr(x), DIGITS) for n, x in floats.items()}
+            a, b = _value(answer, point), _value(reference, point)
+            if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
+                return None  # cannot be evaluated there: no evidence either way
+            outcome = abs(a.real - b.real) > rtol * max(scale, abs(b.real), 1.0)
+        if outcome:
             return False
     return True
+
+
+def _decide(a: tuple | None, b: tuple | None, scale: float, rtol: float) -> bool | None:
+    """Whether the values differ (by more than the threshold), when the bounds leave no doubt."""
+    if a is None or b is None:
+        return None
+    (va, ea), (vb, eb) = a, b
+    gap = abs(va - vb)
+    threshold = rtol * max(scale, abs(vb), 1.0)
+    if abs(gap - threshold) <= ea + eb + _RELATIVE * (abs(va) + abs(vb) + threshold):
+        return None
+    return gap > threshold

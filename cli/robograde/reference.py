@@ -142,7 +142,7 @@ def _lambdify(symbols: dict, order: Sequence[str], matrix: sp.MatrixBase) -> Cal
     """A function of the sample values returning an array (K, rows, cols) for a trusted reference matrix."""
     args = [symbols[name] for name in order]
     rows, cols = matrix.shape
-    fn = sp.lambdify(args, list(matrix), modules="numpy", cse=True)
+    fn = sp.lambdify(args, list(matrix), modules="numpy", cse=True, use_imps=False)  # no implemented functions: skip their tree walk
 
     def evaluate(values: dict) -> np.ndarray:
         k = len(next(iter(values.values()))) if values else 1
@@ -418,7 +418,7 @@ class QuestionReference:
                                 column = _mapped(to_cartesian, column)
                         bases[basis] = column
                     parts.append((_coefficient(pr, sp.sympify(coefficient).xreplace(pose)), bases[basis]))
-            except (ResourceLimitError, ZeroDivisionError, ValueError):
+            except (ZeroDivisionError, ValueError):  # a variant undefined here; a fired safety net propagates
                 continue
             out.append((code, detail, _combination(parts, self.shape)))
         return out

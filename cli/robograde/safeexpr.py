@@ -338,6 +338,11 @@ def _resolve(name: str, col: int, resolve: Callable[[str], str | Formula] | None
             if err.column is None:
                 err.column = col
             raise
+    return meaning(result, name)
+
+
+def meaning(result: str | Formula, name: str) -> tuple:
+    """The (op, arg) instructions a resolver's answer ``result`` for ``name`` stands for."""
     if isinstance(result, Formula):
         return tuple((op, arg) for op, arg, _ in result._code)
     if not isinstance(result, str) or not result.isidentifier() or result.startswith("_"):
@@ -531,7 +536,7 @@ def _number_text(num: _Number) -> tuple[str, int]:
 
 def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None = None,
                   limits: Limits = Limits(), degrees: bool = False,
-                  implicit: bool = False) -> Formula:
+                  implicit: bool = False, meanings: Mapping[str, tuple] | None = None) -> Formula:
     """Parse one formula, refusing anything outside the grammar with a FormulaError.
 
     ``resolve`` is called for every name that is not a function call and
@@ -539,9 +544,11 @@ def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None =
     constants); it may raise FormulaError to refuse a name. With
     degrees=True, '90deg' means 90*pi/180. With implicit=True a product may
     be written without '*' (``2 m2 l1``, ``2(a + b)``, ``(a)(b)``); the
-    result's ``implicit`` attribute tells whether one was.
+    result's ``implicit`` attribute tells whether one was. ``meanings`` may hold, for names whose
+    answer the caller knows already (and whose resolving has no side effect), the instructions
+    :func:`meaning` makes of that answer; ``resolve`` is then not asked about them.
     """
-    fast = _parse_fast(text, resolve, limits, implicit, degrees)
+    fast = _parse_fast(text, resolve, limits, implicit, degrees, meanings)
     if fast is not None:
         return Formula(fast[0], limits, fast[1])
     tokens = _tokenize(text, limits, degrees)
@@ -550,7 +557,8 @@ def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None =
 
 
 def _parse_fast(text: object, resolve: Callable[[str], str | Formula] | None, limits: Limits,
-                implicit: bool, degrees: bool) -> tuple[tuple, bool] | None:
+                implicit: bool, degrees: bool, known: Mapping[str, tuple] | None = None
+                ) -> tuple[tuple, bool] | None:
     """The program :func:`_parse` makes of an ASCII formula it accepts, read in one pass over the
     pieces of the text (no token list); None for anything else, which the general reader
     (:func:`_tokenize`, :func:`_parse`) then reads and, where it is wrong, reports.
@@ -709,21 +717,22 @@ def _parse_fast(text: object, resolve: Callable[[str], str | Formula] | None, li
     # is asked what the general reader asks it, no more
     code: list = []
     meanings: dict[str, tuple] = {}
+    told = known.get if known else meanings.get
     try:
         for ins in out:
             if ins is None:
                 continue
             op = ins[0]
             if op == "name":
-                meaning = meanings.get(ins[1])
-                if meaning is None:
-                    meaning = meanings[ins[1]] = _resolve(ins[1], ins[2], resolve)
-                    if len(meaning) > 1 and meaning[-1][0] in _NARY:
-                        return None  # a spliced chain may join the next operator's (see _reduce)
-                if len(meaning) == 1:
-                    code.append((meaning[0][0], meaning[0][1], ins[2]))
+                found = meanings.get(ins[1]) or told(ins[1])
+                if found is None:
+                    found = meanings[ins[1]] = _resolve(ins[1], ins[2], resolve)
+                if len(found) == 1:
+                    code.append((found[0][0], found[0][1], ins[2]))
                 else:
-                    code.extend([(o, arg, ins[2]) for o, arg in meaning])
+                    if found[-1][0] in _NARY:
+                        return None  # a spliced chain may join the next operator's (see _reduce)
+                    code.extend([(o, arg, ins[2]) for o, arg in found])
             elif op in _NARY:
                 code.append((op, tuple(ins[1]), ins[2]))
             else:
