@@ -1,9 +1,10 @@
 """Batch grading: `grade` of a class with 1 and 2 jobs, and preparing the Puma's references.
 
 The class is tests/class_factory.make_class: deterministic (the same students, files and
-bytes on every run: kinds in fixed proportions, names by index), 3,000 students over the
-three seed problems (300 with --quick). Runs with 1 and 2 jobs are interleaved (1, 2, 2, 1)
-in this one process, so both see the same machine load; the ratio is what counts.
+bytes on every run: kinds in fixed proportions, names by index), 1,000 students over the
+three seed problems (300 with --quick; BENCH_BATCH_STUDENTS=3000 for issue 13's class). One run
+with 1 job, then one with 2, in this one process, for each protocol, so that both see about
+the same machine load; the ratio is what counts.
 
 "parent writes" is the protocol robograde had before: each worker holds one task and sends
 its record to the parent, which signs, writes and fsyncs every record in turn. It is
@@ -103,21 +104,23 @@ def _line(label: str, times: dict[int, list[tuple[float, float]]], size: int) ->
             f"reports after it {one - g1:6.2f} s / {two - g2:6.2f} s")
 
 
-def batch_section(quick: bool) -> None:
-    size = 300 if quick else 3000
+def batch_section(quick: bool) -> dict:
+    size = 300 if quick else int(os.environ.get("BENCH_BATCH_STUDENTS", "1000"))  # 3,000: minutes a run
     print(f"== batch grading: {size} students x {len(PROBLEMS)} problems ({', '.join(PROBLEMS)}), {os.cpu_count()} cores")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         make_class(tmp / "class", size=size)
+        warm = min(size, 300)  # the references are per problem: a small class fills the cache
+        make_class(tmp / "warm", size=warm)
         cache = tmp / "cache"
-        cold = _run(tmp / "class", tmp / "out-cold", cache, jobs=2)
-        now = _interleaved(tmp / "class", tmp, cache, "now", (1, 2, 2, 1))
+        cold = _run(tmp / "warm", tmp / "out-cold", cache, jobs=2)
+        now = _interleaved(tmp / "class", tmp, cache, "now", (1, 2))  # one of each: a bounded `make bench`
         with _ParentWrites():
-            before = _interleaved(tmp / "class", tmp, cache, "before", (1, 2) if not quick else (1, 2, 2, 1))
+            before = _interleaved(tmp / "class", tmp, cache, "before", (1, 2))
         one, two = _files(tmp / "out-now-1-0"), _files(tmp / "out-now-2-1")
         differ = sorted(f for f in set(one) | set(two) if one.get(f) != two.get(f))
         resumed = _run(tmp / "class", tmp / "out-now-2-1", cache, jobs=2, fresh=False)
-    print(f"  cold cache, 2 jobs:       {cold[0]:6.2f} s")
+    print(f"  cold cache, {warm} students, 2 jobs: {cold[0]:6.2f} s")
     print(_line("workers write:", now, size))
     print(_line("parent writes:", before, size) + "   (the protocol before)")
     print(f"  re-run, nothing changed:  {resumed[0]:6.2f} s")
@@ -126,6 +129,9 @@ def batch_section(quick: bool) -> None:
     print(f"  output files identical for 1 and 2 jobs (all {len(one)}, byte for byte): "
           f"{'yes' if not differ else 'NO: ' + ', '.join(differ[:5])}")
     print()
+    med = lambda times: tuple(statistics.median(t for t, _ in times[j]) for j in (1, 2))  # noqa: E731
+    return {"students": size, "now": med(now), "before": med(before), "ceiling": statistics.median(CEILING),
+            "identical": not differ}
 
 
 def _rederived_gravity(qref) -> int:
@@ -157,7 +163,7 @@ def _rederived_gravity(qref) -> int:
     return built
 
 
-def references_section(quick: bool) -> None:
+def references_section(quick: bool) -> dict:
     """Preparing the Puma 560's references as `grade` does (exact answers, then the likely mistakes
     and normal forms of every question), and the wrong-gravity variants alone, now and re-derived."""
     from robograde.engine.chain import body_poses, chain
@@ -196,8 +202,9 @@ def references_section(quick: bool) -> None:
     print(f"  preparing references in `grade`:      {derived + mistakes + normal:6.2f} s now; "
           f"{derived + before + normal:6.2f} s with the variants derived again")
     print()
+    return {"now": derived + mistakes + normal, "before": derived + before + normal}
 
 
-def run(quick: bool) -> None:
-    batch_section(quick)
-    references_section(quick)
+def run(quick: bool) -> dict:
+    """Print both parts; return their figures for the summary of `make bench` (seconds)."""
+    return {"grade": batch_section(quick), "references": references_section(quick)}

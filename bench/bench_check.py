@@ -49,15 +49,15 @@ def _time(pythonpath: Path, problem: str, submission: str) -> float:
     return time.perf_counter() - start
 
 
-def run(quick: bool) -> None:
+def run(quick: bool) -> dict | None:
     print(f"== check as a process, current tree vs {BASELINE} (median of alternating runs)")
-    rounds = 3 if quick else 7
+    rounds = 2 if quick else 3
     cases = [c for c in CASES if (ROOT / c[1]).exists()]
     with tempfile.TemporaryDirectory() as tmp:
         base = _extract(BASELINE, Path(tmp))
         if base is None:
-            return
-        ratios = []
+            return None
+        ratios, figures = [], {}
         for problem, sub in cases:
             now, then = [], []
             for _ in range(rounds):
@@ -65,6 +65,8 @@ def run(quick: bool) -> None:
                 now.append(_time(ROOT / "cli", problem, sub))
             a, b = statistics.median(now), statistics.median(then)
             ratios.append(a / b)
+            figures[sub] = (b, a)
             print(f"  {sub:60s} now {a:6.2f} s   {BASELINE} {b:6.2f} s   ratio {a / b:4.2f}")
         print(f"  median ratio over the cases: {statistics.median(ratios):.2f} (issue 8's bound: at most 1.20)")
     print()
+    return {"baseline": BASELINE, "cases": figures, "median ratio": statistics.median(ratios)}

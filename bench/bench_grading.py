@@ -53,7 +53,7 @@ def _sympy_baseline(problem, answers, n):
     return n / (time.perf_counter() - start)
 
 
-def run(quick: bool) -> None:
+def run(quick: bool) -> dict:
     print("== grading throughput (one core)")
     craig = ProblemSpec.from_file(ROOT / "problems" / "craig-6.7-planar-rr.yaml")
     craig_mvg = _correct_answers(craig, ["M", "V", "G"])
@@ -72,6 +72,7 @@ def run(quick: bool) -> None:
     rate6, per6 = _throughput(_only(puma, ["M"]), puma_m, 10 if quick else 40, None)
     print(f"  Puma 560 M (6x6, {size // 1000} kB of text), numeric:  {rate6:8.1f} submissions/s ({per6 * 1e3:.1f} ms each)")
     print()
+    return {"class-like": rate, "all distinct": rate_d, "symbolic proof": rate_s, "sympify baseline": base, "Puma M": rate6}
 
 
 def _only(problem: ProblemSpec, qids) -> ProblemSpec:

@@ -92,7 +92,7 @@ _OLD_KEY = _OLD.format(switch="READABLE_PARTS = False")  # tau derived and simpl
 
 
 #: the questions the old solve --at path is run on (it is cut at ``cut`` seconds each)
-BEFORE_QUESTIONS = {False: ["T0N", "J0", "JdN", "Mx"], True: ["T0N", "JdN", "Mx"]}
+BEFORE_QUESTIONS = {False: ["T0N", "J0", "Mx"], True: ["T0N", "Mx"]}
 
 CPU: dict[str, float] = {}  # the last process's CPU seconds (user + system), robust to a loaded machine
 
@@ -131,12 +131,13 @@ def solve_at_section(tmp: Path, quick: bool, cut: float) -> dict:
     after, rc = _process(["solve", str(arm), *at], old=False, cut=cut)
     print(f"  all {len(data['questions'])} questions in one call, numeric path: {_show(after, cut)} (exit {rc})")
     print(f"  {'question':10} {'before (symbolic, then substituted)':>36} {'after (numeric)':>22} {'ratio':>8}")
-    chosen = ["T0N", "vN", "J0", "JdN", "Mx"] if quick else [q["id"] for q in data["questions"]]
-    figures = {"cut": cut, "all in one call": after, "after": {}, "before": {}}
+    # one question of each kind (all 13 are answered in the one call above)
+    chosen = ["T0N", "vN", "J0", "JdN", "Mx"] if quick else ["T0N", "vN", "aN", "J0", "JdN", "Mx", "Gx"]
+    figures = {"cut": cut, "all in one call": after, "after": {}, "after cpu": {}, "before": {}}
     for qid in chosen:
         new, _ = _process(["solve", str(arm), "-q", qid, *at], old=False, cut=cut)
         new_text, new_cpu = _show(new, cut), CPU["last"]
-        figures["after"][qid] = new
+        figures["after"][qid], figures["after cpu"][qid] = new, new_cpu
         if qid not in BEFORE_QUESTIONS[quick]:
             print(f"  {qid:10} {'(not run)':>36} {new_text:>22} {'-':>8}", flush=True)
             continue
@@ -184,8 +185,11 @@ def symbolic_section(tmp: Path, quick: bool, cut: float) -> dict:
         "links": [{"mass": 1, "com": [0.01, 0.02, 0.03], "inertia": [0.01, 0.02, 0.03]}] * 6,
         "gravity": [0, 0, -9.81], "tool": {"position": [0, 0, 0.1]},
     }
-    arms = [("Puma 560 (numeric)", puma), ("Puma-like (symbolic lengths)", symbolic),
-            ("generic twists (numeric, standard DH)", generic)]
+    arms = [("Puma 560 (numeric)", puma), ("Puma-like (symbolic lengths)", symbolic)]
+    if quick:
+        print("   (--quick: the arm with generic twists, the hard case, only in the full run)")
+    else:
+        arms.append(("generic twists (numeric, standard DH)", generic))
     print(f"  {'arm':38} {'question':8} {'before s':>9} {'ops':>9} {'after s':>8} {'ops':>9}")
     figures: dict = {"cut": cut}
     for label, data in arms:
@@ -196,8 +200,8 @@ def symbolic_section(tmp: Path, quick: bool, cut: float) -> dict:
         for q in spec.questions:
             row = []
             for analytic in (False, True):
-                if not analytic and quick and label.startswith("generic") and q.ask == "jacobian_derivative":
-                    row += [math.nan, 0]  # minutes by differentiation: only in the full run
+                if not analytic and was_cut:
+                    row += [math.nan, 0]  # an earlier old derivation of this arm was cut: minutes, not run again
                     continue
                 jacobian_module.ANALYTIC_DERIVATIVE = analytic
                 for fn in (chain, body_poses, link_motion):
@@ -215,7 +219,7 @@ def symbolic_section(tmp: Path, quick: bool, cut: float) -> dict:
                 seconds = time.perf_counter() - start
                 worst[analytic] = max(worst[analytic], seconds)
                 row += [seconds, sum(sp.count_ops(e) for e in m)]
-            before = f"{'> %.0f' % cut if row[0] == math.inf else '%.2f' % row[0]:>9}"
+            before = f"{'> %.0f' % cut if row[0] == math.inf else ('-' if math.isnan(row[0]) else '%.2f' % row[0]):>9}"
             print(f"  {label:38} {q.id:8} {before} {row[1]:9d} {row[2]:8.2f} {row[3]:9d}", flush=True)
         jacobian_module.ANALYTIC_DERIVATIVE = True
         slowest = f"> {cut:.0f} (cut)" if was_cut else f"{worst[False]:.2f}"
@@ -234,11 +238,12 @@ def readable_key_section(quick: bool, cut: float) -> dict:
         before_text, before_cpu = _show(before, cut), CPU["last"]
         after, rc = _process(args, old=False, cut=cut)
         befores.append(before), afters.append(after)
+        after_cpu = CPU["last"]
         ratio = f"{before_cpu / CPU['last']:.2f}x cpu" if before else "-"
         print(f"  before {before_text}  after {_show(after, cut)}  {ratio}  (exit {rc}; target <= 10 s)")
     print()
     worst = lambda xs: None if None in xs else max(xs)  # noqa: E731 (a cut run counts as the slowest)
-    return {"cut": cut, "before": worst(befores), "after": worst(afters)}
+    return {"cut": cut, "before": worst(befores), "after": worst(afters), "after cpu": after_cpu}
 
 
 def run(quick: bool, cut: float | None = None) -> dict:

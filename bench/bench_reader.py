@@ -222,11 +222,12 @@ def parsing_section(quick: bool) -> None:
         b, a = max(before), max(after)
         rows.append((label, b, a))
         print(f"  {label:38s} before {b:9.0f} entries/s   after {a:9.0f} entries/s   {a / b:5.2f}x")
+    return rows
 
 
-def run(quick: bool) -> None:
+def run(quick: bool) -> dict:
     print("== reader: tokenising, parsing, and checking submissions whose entries are all distinct (one core)")
-    parsing_section(quick)
+    figures = {"parse": parsing_section(quick)[-1][1:], "throughput": {}, "baseline": BASELINE}  # for the summary
     n = 300 if quick else 1000
     rounds = 2 if quick else 3
     with tempfile.TemporaryDirectory() as tmp:
@@ -238,6 +239,7 @@ def run(quick: bool) -> None:
                     then.append(_child_throughput(base, n, wrong))
                 now.append(_child_throughput(ROOT / "cli", n, wrong))
             a = max(r["rate"] for r in now)
+            figures["throughput"][what] = (max(r["rate"] for r in then) if then else None, a)
             statuses = ", ".join(f"{k} {v}" for k, v in sorted(now[-1]["statuses"].items()))
             print(f"  Craig 6.7 M, V, G, {n} distinct submissions, {what} ({statuses} answers), numeric verdicts:")
             if then:
@@ -249,6 +251,7 @@ def run(quick: bool) -> None:
                 print(f"    now: {a:7.0f} submissions/s (target >= 1000/s)")
     print("  (rates in submissions per CPU-second of one process: parse + compare + grade, in process)")
     print()
+    return figures
 
 
 if __name__ == "__main__":

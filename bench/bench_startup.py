@@ -103,7 +103,7 @@ def run(quick: bool) -> dict:
     """Print the section; return the medians in seconds by row key ("numpy", "craig again", ...) and,
     under "cache", the Puma reference's read and derive seconds."""
     print("== start-up: robograde as a process against `python -c \"import numpy\"` (median of alternating runs)")
-    rounds = 3 if quick else 7
+    rounds = 3 if quick else 4
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         env = dict(os.environ, PYTHONPATH=str(ROOT / "cli"), OPENBLAS_NUM_THREADS="1",
@@ -120,7 +120,7 @@ def run(quick: bool) -> dict:
             rows["help"].append(_run([*robograde, "--help"], env))
             rows["craig first"].append(_run([*robograde, "check", *CRAIG, "--cache", str(cache)], env))
             rows["craig again"].append(_run([*robograde, "check", *CRAIG, "--cache", str(cache)], env))
-            if i < (1 if quick else 3):  # seconds each: fewer rounds
+            if i < (1 if quick else 2):  # seconds each: fewer rounds
                 rows["puma first"].append(_run([*robograde, "check", PUMA, str(blank), "--cache", str(cache)], env))
                 rows["puma cached"].append(_run([*robograde, "check", PUMA, str(other), "--cache", str(cache)], env))
                 _run([*robograde, "check", arm3, str(light), "--cache", str(cache)], env)  # the reference, cached

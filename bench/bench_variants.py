@@ -1,4 +1,4 @@
-"""Per-student versions: a class of 300 on Craig 6.7 with l1 and l2 varied, against the same class
+"""Per-student versions: a class of 150 (60 with --quick) on Craig 6.7 with l1 and l2 varied, against the same class
 without variants (the acceptance bound is 3x). Both warm-cache, 2 jobs; figures and the ratio printed."""
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ def _grade(problem: Path, klass: Path, out: Path, cache: Path, secret: bytes | N
     return time.perf_counter() - start
 
 
-def run(quick: bool) -> None:
-    size = 60 if quick else 300
+def run(quick: bool) -> dict:
+    size = 60 if quick else 150
     print(f"== per-student versions: {size} students on Craig 6.7 (l1, l2 varied on a 21 x 21 grid), 2 jobs")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -46,9 +46,10 @@ def run(quick: bool) -> None:
         cache = tmp / "cache"
         cold_plain = _grade(plain, tmp / "plain", tmp / "out-p0", cache, None)
         cold_varied = _grade(varied, tmp / "varied", tmp / "out-v0", cache, SECRET)
-        plain_s = min(_grade(plain, tmp / "plain", tmp / f"out-p{k}", cache, None) for k in (1, 2))
-        varied_s = min(_grade(varied, tmp / "varied", tmp / f"out-v{k}", cache, SECRET) for k in (1, 2))
-        same = (tmp / "out-v1" / "grades.csv").read_bytes() == (tmp / "out-v2" / "grades.csv").read_bytes()
+        warm = (1,)  # one warm run each, compared with the cold one (a bounded `make bench`)
+        plain_s = min(_grade(plain, tmp / "plain", tmp / f"out-p{k}", cache, None) for k in warm)
+        varied_s = min(_grade(varied, tmp / "varied", tmp / f"out-v{k}", cache, SECRET) for k in warm)
+        same = (tmp / f"out-v{warm[-1] - 1}" / "grades.csv").read_bytes() == (tmp / f"out-v{warm[-1]}" / "grades.csv").read_bytes()
         header = (tmp / "out-v1" / "grades.csv").read_text().splitlines()[0]
     print(f"  distinct versions in the class: {len(set(versions.values()))} of {size} students")
     print(f"  cold cache: without variants {cold_plain:6.2f} s, with variants {cold_varied:6.2f} s")
@@ -57,6 +58,7 @@ def run(quick: bool) -> None:
     print(f"  ratio with / without:      {varied_s / plain_s:6.2f}x  (acceptance: at most 3x; {os.cpu_count()} cores)")
     print(f"  grades.csv identical across runs: {same}; its variant column: {header.split(',')[-1]}")
     print()
+    return {"plain": plain_s, "varied": varied_s, "identical": same}
 
 
 if __name__ == "__main__":

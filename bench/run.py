@@ -12,6 +12,7 @@ them as orders of magnitude and ratios.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -24,7 +25,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
-from robograde.engine import dynamics_ne, lagrange, tidy  # noqa: E402
+from robograde.engine import dynamics_ne, lagrange  # noqa: E402
 from robograde.engine.chain import body_poses, chain  # noqa: E402
 from robograde.engine.newton_euler import dynamics_program  # noqa: E402
 from robograde.engine.numeric import compile_robot  # noqa: E402
@@ -104,45 +105,38 @@ def engine_section(quick: bool) -> None:
     print()
 
 
+#: in the order `make bench` runs them (the longest, batch, last)
+SECTIONS = ["engine", "kernel", "grading", "check", "startup", "variants", "kinematics", "reader", "batch"]
+
+
+def _section(name: str, quick: bool):
+    """Run one section; its figures (a dict, or None when it returns none)."""
+    if name == "engine":
+        return engine_section(quick)
+    module = __import__(f"bench_{name}")
+    return module.run(quick)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
-    parser.add_argument("--section", choices=["engine", "kernel", "grading", "batch", "check", "startup", "variants", "kinematics", "reader", "all"], default="all")
+    parser.add_argument("--section", choices=[*SECTIONS, "all"], default="all")
     args = parser.parse_args(argv)
-    if args.section in ("engine", "all"):
-        engine_section(args.quick)
-    if args.section in ("kernel", "all"):
-        import bench_kernel
+    import bench_summary
 
-        bench_kernel.run(args.quick)
-    if args.section in ("grading", "all"):
-        import bench_grading
-
-        bench_grading.run(args.quick)
-    if args.section in ("batch", "all"):
-        import bench_batch
-
-        bench_batch.run(args.quick)
-    if args.section in ("check", "all"):
-        import bench_check
-
-        bench_check.run(args.quick)
-    if args.section in ("startup", "all"):
-        import bench_startup
-
-        bench_startup.run(args.quick)
-    if args.section in ("variants", "all"):
-        import bench_variants
-
-        bench_variants.run(args.quick)
-    if args.section in ("kinematics", "all"):
-        import bench_kinematics
-
-        bench_kinematics.run(args.quick)
-    if args.section in ("reader", "all"):
-        import bench_reader
-
-        bench_reader.run(args.quick)
+    chosen = SECTIONS if args.section == "all" else [args.section]
+    figures, seconds = {}, {}
+    started, load = time.perf_counter(), [os.getloadavg()[0]]
+    for name in chosen:
+        start = time.perf_counter()
+        try:
+            figures[name] = _section(name, args.quick)
+        except Exception as exc:  # one broken section must not lose the others' figures
+            print(f"  (section {name} failed: {type(exc).__name__}: {exc})\n")
+            figures[name] = None
+        seconds[name] = time.perf_counter() - start
+        load.append(os.getloadavg()[0])
+    bench_summary.show(figures, seconds, time.perf_counter() - started, load, args.quick)
     return 0
 
 

@@ -395,3 +395,146 @@ def test_a_planted_proof_outcome_is_a_miss(tmp_path):
     entry["data"]["outcome"] = "different"
     path.write_text(json.dumps(entry))
     assert store.get(key, pr.symbols) is None
+
+
+# --------------------------------------------------------------------------- private files, a bounded cache, dependency versions
+
+
+def _modes(folder: Path) -> dict:
+    """{path relative to folder: permission bits} of everything under folder (the folder itself as '.')."""
+    out = {".": os.stat(folder).st_mode & 0o777}
+    for path in folder.rglob("*"):
+        out[path.relative_to(folder).as_posix()] = os.lstat(path).st_mode & 0o777
+    return out
+
+
+def test_check_keeps_answer_keys_private_in_a_cache_folder_made_0755(tmp_path):
+    # as root, permissions do not stop reads: the modes themselves are what is checked
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    cache.chmod(0o755)
+    old = os.umask(0o022)
+    try:
+        result = run(CRAIG, CORRECT, "--cache", cache)
+    finally:
+        os.umask(old)
+    assert result.exit_code == 0
+    assert "could be read by other users (mode drwxr-xr-x)" in result.stderr
+    modes = _modes(cache)
+    files = [p for p in modes if p != "." and (cache / p).is_file()]
+    assert any(p.startswith("craig-6.7-planar-rr-") for p in files)  # the reference entry (an answer key)
+    assert any(p.startswith("checks/") for p in files)  # the remembered check
+    assert {p: m for p, m in modes.items() if (cache / p).is_dir()} == {p: 0o700 for p in modes if (cache / p).is_dir()}
+    assert {p: modes[p] for p in files} == {p: 0o600 for p in files}
+    again = run(CRAIG, CORRECT, "--cache", cache)
+    assert again.exit_code == 0 and "could be read by other users" not in again.stderr  # said once, when changed
+
+
+def test_write_atomic_with_a_mode_gives_exactly_that_mode_whatever_the_umask(tmp_path):
+    from robograde.signing import PRIVATE_FILE, write_atomic
+
+    old = os.umask(0)
+    try:
+        write_atomic(tmp_path / "a.json", "{}", mode=PRIVATE_FILE)
+        (tmp_path / "b.json").write_text("old")
+        (tmp_path / "b.json").chmod(0o666)
+        write_atomic(tmp_path / "b.json", "{}", mode=PRIVATE_FILE)  # replacing a wider file
+    finally:
+        os.umask(old)
+    assert [os.stat(tmp_path / n).st_mode & 0o777 for n in ("a.json", "b.json")] == [0o600, 0o600]
+    assert (tmp_path / "b.json").read_text() == "{}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.json"]  # no temporary file left
+
+
+def test_signed_store_and_proof_entries_are_private_whatever_the_umask(tmp_path):
+    old = os.umask(0)
+    try:
+        store = SignedStore(tmp_path / "store")
+        assert store.put("proofs", "cd" + "0" * 62, {"n": 1}) and store.put("checks", "ab" + "0" * 62, {"n": 2})
+    finally:
+        os.umask(old)
+    modes = _modes(tmp_path / "store")
+    assert {p: m for p, m in modes.items() if p.endswith(".json")} == {
+        f"proofs/cd/cd{'0' * 62}.json": 0o600, f"checks/ab/ab{'0' * 62}.json": 0o600}
+    assert {p: m for p, m in modes.items() if not p.endswith(".json")} == {
+        ".": 0o700, "proofs": 0o700, "proofs/cd": 0o700, "checks": 0o700, "checks/ab": 0o700}
+
+
+def _plant(folder: Path, name: str, age: int) -> Path:
+    """A file named like a reference entry, with a modification time ``age`` seconds in the past."""
+    path = folder / name
+    path.write_text("{}")
+    t = 1_700_000_000 - age
+    os.utime(path, (t, t))
+    return path
+
+
+def test_the_reference_cache_keeps_at_most_eight_entries_per_problem_the_newest(tmp_path):
+    from robograde.refcache import MAX_PER_PROBLEM
+
+    spec = ProblemSpec.from_file(CRAIG)
+    old = [_plant(tmp_path, f"craig-6.7-planar-rr-{i:032x}.json", age=100 - i) for i in range(10)]  # old[0] oldest
+    other = [_plant(tmp_path, f"craig-6.7-planar-rr-other-{i:032x}.json", age=1000) for i in range(3)]
+    ReferenceCache(tmp_path).reference(spec)
+    ours = sorted(p.name for p in tmp_path.glob("craig-6.7-planar-rr-*.json") if p not in other)
+    written = ReferenceCache(tmp_path)._path(spec).name
+    assert MAX_PER_PROBLEM == 8
+    # the entry just written and the 7 newest planted ones stay; the 3 oldest are removed
+    assert ours == sorted([written] + [p.name for p in old[3:]])
+    assert all(p.exists() for p in other)  # another problem's entries are that problem's to bound
+    assert ReferenceCache(tmp_path).reference(spec)[1]
+
+
+def test_the_whole_reference_cache_is_bounded_oldest_first_in_a_fixed_order(tmp_path, monkeypatch):
+    from robograde import refcache
+
+    monkeypatch.setattr(refcache, "MAX_ENTRIES", 4)
+    names = [f"p{i}-{i:032x}.json" for i in range(6)]
+    for i, name in enumerate(names):
+        _plant(tmp_path, name, age=10 if i in (1, 2) else 50 - i)  # p1, p2 newest and equally old
+    (tmp_path / "notes.json").write_text("{}")  # not an entry: never touched
+    (tmp_path / "checks").mkdir()
+    removed = refcache.trim(tmp_path, "p5", keep=None)
+    # oldest first: p0 (age 50), p3 (47) go; then p4 (46), p5 (45) stay with p1, p2
+    assert removed == [names[0], names[3]]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["checks", "notes.json"] + [names[i] for i in (1, 2, 4, 5)])
+
+
+def test_a_changed_dependency_version_changes_the_code_digest(monkeypatch):
+    import importlib.metadata
+
+    from robograde import signing
+
+    real = importlib.metadata.version
+    signing.code_digest.cache_clear()
+    try:
+        before = signing.code_digest()
+        for name in ("sympy", "numpy", "symengine", "mpmath"):
+            monkeypatch.setattr(importlib.metadata, "version", lambda n, name=name: "0.0.1" if n == name else real(n))
+            signing.code_digest.cache_clear()
+            assert signing.code_digest() != before, name
+            monkeypatch.setattr(importlib.metadata, "version", real)
+        signing.code_digest.cache_clear()
+        assert signing.code_digest() == before  # the same versions, the same digest
+    finally:
+        monkeypatch.undo()
+        signing.code_digest.cache_clear()
+
+
+def test_a_dependency_upgrade_is_a_miss_for_remembered_checks(tmp_path, monkeypatch):
+    import importlib.metadata
+
+    from robograde import signing
+
+    assert run(CRAIG, WRONG, "--cache", tmp_path).exit_code == 1
+    real = importlib.metadata.version
+    monkeypatch.setattr(importlib.metadata, "version", lambda n: "99.0" if n == "sympy" else real(n))
+    signing.code_digest.cache_clear()
+    try:
+        assert not ReferenceCache(tmp_path).reference(ProblemSpec.from_file(CRAIG))[1]  # the reference: derived again
+        assert len(list((tmp_path / "checks").rglob("*.json"))) == 1
+        assert run(CRAIG, WRONG, "--cache", tmp_path).exit_code == 1
+        assert len(list((tmp_path / "checks").rglob("*.json"))) == 2  # checked afresh, remembered under a new key
+    finally:
+        monkeypatch.undo()
+        signing.code_digest.cache_clear()

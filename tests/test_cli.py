@@ -6,6 +6,7 @@ test code parsing robograde's own output, never a submission.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -526,6 +527,63 @@ def test_reveal_shows_expected_values(tmp_path):
     assert "instead of" in _feedback(result)
     text = run("check", CRAIG, sub, "--reveal").stdout
     assert "Expected: " in text
+
+
+def _check_text(*args: str, columns: str | None = None):
+    """``check`` as a person reads it (text), at ``columns`` wide (None: not a terminal, no COLUMNS)."""
+    return CliRunner().invoke(cli, ["check", *args, "--no-cache"], prog_name="robograde", env={"COLUMNS": columns})
+
+
+def test_revealed_expected_entry_uses_craigs_shorthand():
+    # Craig eq. 6.60: M12 = m2 l2^2 + m2 l1 l2 c2, in the key's notation and order (the solve text key
+    # prints c₂⋅l₁⋅l₂⋅m₂ + l₂²⋅m₂); the sample point's names as Craig writes them (θ₂, l₁)
+    sub = str(SOLUTIONS / "craig-6.7-planar-rr" / "mistake-M-not-symmetric.yaml")
+    text = _check_text(CRAIG, sub, "--reveal")
+    assert_clean_exit(text, 1)
+    prose = " ".join(text.stdout.split())  # the sentence as read, whatever the line breaks
+    assert "Expected: c₂⋅l₁⋅l₂⋅m₂ + l₂²⋅m₂." in prose
+    assert re.search(r"For example at l₁=\S+, l₂=\S+, m₂=\S+, θ₂=\S+ it gives", prose), prose
+    assert "**" not in text.stdout and "cos(" not in text.stdout and "theta" not in text.stdout
+    # the JSON report keeps the machine form, which sympy reads back
+    data = json.loads(run("check", CRAIG, sub, "--reveal", "-f", "json", "--no-cache").stdout)
+    (line,) = [f for q in data["questions"] for f in q["feedback"] if f.startswith("M[1,2]:")]
+    plain = line.rsplit("Expected: ", 1)[1].rstrip(".")
+    l1, l2, m2, theta2 = sp.symbols("l1 l2 m2 theta2")
+    assert sp.sympify(plain) == m2 * l2**2 + m2 * l1 * l2 * sp.cos(theta2)  # our own output, not a student's
+    assert "theta2=" in line and "**" in line
+
+
+def test_revealed_reading_of_a_latex_entry_uses_the_keys_form(tmp_path):
+    sub = write(tmp_path, "latex.yaml", "problem: craig-6.7-planar-rr\nanswers:\n"
+                "  G: ['$m_2 l_2 g c_{12} + (m_1 + m_2) l_1 g \\cos\\theta_1$', '$m_2 l_2 g \\cos(\\theta_1+\\theta_2)$']\n")
+    prose = " ".join(_check_text(CRAIG, sub).stdout.split())
+    # as written, then as read in the key's form (Craig's G2 = m2 l2 g c12)
+    assert "G[2]: read '$m_2 l_2 g \\cos(\\theta_1+\\theta_2)$' as 'c₁₂⋅g⋅l₂⋅m₂'." in prose
+    assert "m2*l2" not in prose
+
+
+@pytest.mark.parametrize("columns", [None, "60", "137"], ids=["not-a-terminal", "60", "137"])
+@pytest.mark.parametrize("problem, submission", [
+    ("craig-6.7-planar-rr", "mistake-M-not-symmetric"),
+    ("puma560-arm3", "mistake-M-Izz3-and-M13-sign"),
+    ("puma560-arm3", "mistake-V-sign-G-case"),
+])
+def test_feedback_lines_fit_the_width(problem, submission, columns):
+    args = (problem_path(problem), str(SOLUTIONS / problem / f"{submission}.yaml"), "--reveal")
+    result = _check_text(*args, columns=columns)
+    assert_clean_exit(result, 1)
+    width = int(columns) if columns else 100  # 100 columns when the output is not a terminal
+    lines = result.stdout.splitlines()
+    assert max(map(len, lines)) <= width, [line for line in lines if len(line) > width]
+    # a sentence continues under itself, indented past the start of the line it continues
+    for before, line in itertools.pairwise(lines):
+        if line.startswith("      ") and not line.startswith("       "):
+            assert before.startswith("    "), (before, line)
+    # nothing is lost or reordered by the wrapping (a word longer than a line, a path, is cut): the
+    # same characters as on a line wide enough for all
+    unwrapped = _check_text(*args, columns="100000").stdout
+    assert "".join(result.stdout.split()) == "".join(unwrapped.split())
+    assert any(len(line) > width for line in unwrapped.splitlines())  # there was something to wrap
 
 
 @pytest.mark.parametrize("flags", [[], ["--no-reveal"]], ids=["default", "no-reveal"])

@@ -156,7 +156,8 @@ def test_shorthand_and_dots_in_the_rendered_entries(craig_rr, tmp_path):
     rendered = rendered_entries(check_file(craig_rr, sub))["questions"]
     assert "<msub><mi>c</mi><mn>12</mn></msub>" in "".join(rendered["G"]["entries"]["G[1]"]["read"])  # cos(θ1+θ2) as c₁₂
     assert '<mover accent="true"><mi>θ</mi><mo>˙</mo></mover>' in "".join(rendered["V"]["entries"]["V[1]"]["read"])
-    assert rendered["M"] == {"title": "mass matrix M(q)", "entries": {}}  # not answered: nothing rendered
+    # not answered: nothing rendered, the one feedback line kept
+    assert rendered["M"] == {"title": "mass matrix M(q)", "entries": {}, "feedback": ["No answer was given."]}
 
 
 @pytest.mark.parametrize("fragment", [
@@ -231,6 +232,57 @@ def test_check_format_html_exit_status_and_reveal(tmp_path):
     assert CliRunner().invoke(cli, ["check", str(PROBLEM), str(tmp_path / "none.yaml"), "--format", "html"]).exit_code == 2
 
 
+def test_one_line_form_is_the_keys_notation_on_one_line():
+    from robograde.readable import one_line
+
+    l1, l2, m1, m2, c2, x, y = sp.symbols("l1 l2 m1 m2 c2 x y")
+    rate = sp.Symbol("thetadot_1")  # as display_form names theta1_dot
+    assert one_line(m2 * l2**2 + m2 * l1 * l2 * c2) == "c₂⋅l₁⋅l₂⋅m₂ + l₂²⋅m₂"  # Craig's M12
+    assert one_line(-2 * l1 * rate**2) == "-2⋅l₁⋅θ̇₁²"
+    assert one_line(sp.sqrt(x**2 + y**2)) == "√(x² + y²)" and one_line(sp.sqrt(3) / 2) == "√3/2"
+    assert one_line(1 / (x + y)**2) == "1/(x + y)²" and one_line(x / (2 * y)) == "x/(2⋅y)"
+    assert one_line(x ** sp.Rational(1, 3)) == "x^(1/3)" and one_line(sp.Symbol("Izz2")) == "Izz₂"
+    # short groups hold together when prose is wrapped around them; the terms still break
+    assert one_line(l1**2 * (m1 + m2) + l2, keep_groups=True) == "l₁²⋅(m₁\u00a0+\u00a0m₂) + l₂"
+
+
+def _bullets(page: str) -> list[str]:
+    """The feedback bullets of a page, as text."""
+    import html as html_module
+
+    return [html_module.unescape(re.sub(r"<[^>]+>", "", li))
+            for ul in re.findall(r'<ul class="feedback">(.*?)</ul>', page, re.DOTALL) for li in re.findall(r"<li>(.*?)</li>", ul, re.DOTALL)]
+
+
+def test_html_feedback_does_not_repeat_the_table_as_text(tmp_path):
+    puma = PROBLEMS / "puma560-arm3.yaml"
+    sub = PROBLEMS.parent / "solutions" / "puma560-arm3" / "mistake-V-sign-G-case.yaml"
+    page = CliRunner().invoke(cli, ["check", str(puma), str(sub), "-f", "html", "--reveal", "--no-cache"]).output
+    bullets = _bullets(page)
+    assert "<th>expected</th>" in page  # the table renders each wrong entry's expected value
+    assert not [b for b in bullets if "Expected" in b or "**" in b or "theta" in b], bullets
+    # the diagnosis of each wrong entry stays, with its sample point named as Craig writes it
+    for label in ("V[1]", "V[2]", "V[3]"):
+        (line,) = [b for b in bullets if b.startswith(f"{label}: ")]
+        assert "sign is flipped" in line and "θ₂=" in line and "θ̇₁=" in line, line
+    assert any("Symbols are case-sensitive" in b for b in bullets)  # G's note, shown nowhere else
+    # a LaTeX answer: its reading is in the table (rendered, and as written), not repeated as a bullet
+    latex = tmp_path / "latex.yaml"
+    latex.write_text("problem: craig-6.7-planar-rr\nanswers:\n  M: [['$m_2 l_2^2 + 2 m_2 l_1 l_2 c_2 + (m_1 + m_2) l_1^2$',"
+                     " '$m_2 l_2^2 + m_2 l_1 l_2 c_2$'], ['$m_2 l_2^2 + m_2 l_1 l_2 c_2$', '$m_2 l_2$']]\n", encoding="utf-8")
+    page = CliRunner().invoke(cli, ["check", str(PROBLEM), str(latex), "-f", "html", "--reveal", "--no-cache"]).output
+    bullets = _bullets(page)
+    assert not [b for b in bullets if "read '" in b or "Expected" in b], bullets
+    assert page.count('<div class="written">written: <code>$m_2 l_2^2 + m_2 l_1 l_2 c_2$</code></div>') == 2
+    (m22,) = [b for b in bullets if b.startswith("M[2,2]: ")]
+    assert "l₂=" in m22  # the wrong entry's diagnosis is kept
+    # the JSON report of the same check still says it all, in plain form
+    data = json.loads(CliRunner().invoke(cli, ["check", str(PROBLEM), str(latex), "-f", "json", "--reveal", "--no-cache"]).output)
+    feedback = [f for q in data["questions"] for f in q["feedback"]]
+    assert "M[2,1]: read '$m_2 l_2^2 + m_2 l_1 l_2 c_2$' as 'm2*l2**2 + m2*l1*l2*cos(theta2)'." in feedback
+    assert any(f.startswith("M[2,2]: ") and f.endswith(" Expected: l2**2*m2.") for f in feedback)
+
+
 # --------------------------------------------------------------------------- in a browser
 
 
@@ -272,7 +324,8 @@ def test_answer_key_renders_in_a_browser(browser, tmp_path):
     page = tmp_path / "key.html"
     page.write_text(CliRunner().invoke(cli, ["solve", str(PROBLEM), "--format", "html"]).output, encoding="utf-8")
     layout = assert_renders(browser, page, tmp_path / "key.png")
-    assert len(layout["maths"]) >= 10 and len(layout["fractions"]) >= 4  # Mx's entries are fractions
+    # M, V, G, J, Mx whole; tau entry by entry ("=" and the entry): one <math> per entry, not per term
+    assert len(layout["maths"]) >= 9 and len(layout["fractions"]) >= 4  # Mx's entries are fractions
 
 
 def test_check_page_renders_each_entry_as_read(browser, tmp_path):
@@ -287,6 +340,36 @@ def test_check_page_renders_each_entry_as_read(browser, tmp_path):
     page.write_text(result.output, encoding="utf-8")
     layout = assert_renders(browser, page, tmp_path / "check.png")
     assert len(layout["maths"]) >= 12
+
+
+ARM3 = PROBLEMS / "puma560-arm3.yaml"
+
+
+def test_html_key_of_the_puma_arm_fits_the_page(browser, tmp_path):
+    """The 3-joint Puma's V entries are several hundred characters: broken over rows (one <mtable>
+    row per run of whole terms), they fit a desktop page without a scrollbar on any entry."""
+    page = tmp_path / "arm3-key.html"
+    result = CliRunner().invoke(cli, ["solve", str(ARM3), "--format", "html"])
+    assert result.exit_code == 0, result.output
+    page.write_text(result.output, encoding="utf-8")
+    assert_renders(browser, page, tmp_path / "arm3-key.png")
+    broken = browser.evaluate("[...document.querySelectorAll('.entry')].filter(e => e.querySelector('mtable'))"
+                              ".map(e => [e.querySelector('.label').textContent, e.querySelectorAll('mtr').length])")
+    rows = dict(broken)
+    assert rows.get("V[1]", 0) >= 3 and rows.get("V[2]", 0) >= 3, rows
+
+
+def test_html_check_page_of_the_puma_arm_with_the_key_revealed_fits_the_page(browser, tmp_path):
+    """Both columns of entries (the student's, as read, and the expected one) stay within their cells."""
+    sub = Path(__file__).resolve().parent.parent / "solutions" / "puma560-arm3" / "mistake-V-sign-G-case.yaml"
+    result = CliRunner().invoke(cli, ["check", str(ARM3), str(sub), "--format", "html", "--reveal"])
+    assert result.exit_code == 1, result.output
+    page = tmp_path / "arm3-check.html"
+    page.write_text(result.output, encoding="utf-8")
+    assert_renders(browser, page, tmp_path / "arm3-check.png")
+    cells = browser.evaluate("[...document.querySelectorAll('td')].filter(c => c.scrollWidth > c.clientWidth + 1).length")
+    assert cells == 0
+    assert browser.evaluate("document.querySelectorAll('td mtable').length") >= 6  # V[1..3], read and expected
 
 
 def test_feedback_and_class_report_render_in_a_browser(browser, graded, tmp_path):

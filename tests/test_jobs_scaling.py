@@ -87,3 +87,14 @@ def test_records_written_by_the_workers_are_signed_and_reused_by_the_next_run(kl
     _grade(klass, out, cache, 2)
     assert {f.name: f.stat().st_ino for f in (out / "records").glob("*.json")} == inodes  # reused, not written again
     assert _files(out) == before
+
+
+def test_the_terminal_width_never_reaches_the_gradebook(klass, one_job, tmp_path, monkeypatch):
+    """Feedback files and records are the same whoever's terminal ran `grade`: the text report inside
+    them is wrapped at 100 columns, not at COLUMNS."""
+    out, cache = one_job
+    monkeypatch.setenv("COLUMNS", "41")
+    _grade(klass, tmp_path / "narrow", cache, 1)
+    one, narrow = _files(out), _files(tmp_path / "narrow")
+    assert sorted(one) == sorted(narrow)
+    assert sorted(f for f in one if one[f] != narrow[f]) == []

@@ -317,6 +317,90 @@ def test_text_key_lines_fit_the_width(name):
     assert max(columns(line) for line in narrow.splitlines()) <= 72
 
 
+#: The pieces of sympy's tall brackets, top / middle / bottom.
+TALL = {"⎛": ("⎜", "⎝"), "⎞": ("⎟", "⎠"), "⎡": ("⎢", "⎣"), "⎤": ("⎥", "⎦")}
+SCRIPTS = set("₀₁₂₃₄₅₆₇₈₉⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _whole_boxes(text: str, width: int) -> None:
+    """No line cut with ↩, none wider than ``width``, no line starting with a subscript or a combining
+    dot (θ̇ cut from its ₅), and every tall bracket whole: below each top piece, in the same column,
+    only middle pieces down to its bottom piece; in each block as many tops as bottoms."""
+    lines = text.splitlines()
+    assert "↩" not in text
+    for line in lines:
+        assert columns(line) <= width, line
+        body = line.lstrip()
+        assert not body or (body[0] not in SCRIPTS and not unicodedata.combining(body[0])), line
+    grid = [[ch for ch in line if not unicodedata.combining(ch)] for line in lines]
+    for r, row in enumerate(grid):
+        for c, ch in enumerate(row):
+            if ch not in TALL:
+                continue
+            middle, bottom = TALL[ch]
+            k = r + 1
+            while k < len(grid) and c < len(grid[k]) and grid[k][c] == middle:
+                k += 1
+            assert k < len(grid) and c < len(grid[k]) and grid[k][c] == bottom, (lines[r], lines[r + 1: k + 1])
+    for block in text.split("\n\n"):
+        for top, (_, bottom) in TALL.items():
+            assert block.count(top) == block.count(bottom), block
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_text_key_never_breaks_inside_a_two_dimensional_box(name):
+    path = str(PROBLEMS / f"{name}.yaml")
+    for width in (DEFAULT_WIDTH, 72, 40):
+        _whole_boxes(ok(run("solve", path, env={"COLUMNS": str(width)})), width)
+
+
+def _reassembled(rows) -> sp.Expr:
+    """The expression the rows of :func:`robograde.linebreak.break_sum` spell, read back piece by piece."""
+    stack: list[list] = [[]]  # per open sum: its terms so far
+    opened: list[tuple] = []
+    product: list = []
+    for row in rows:
+        for p in row.pieces:
+            if p.kind == "open":
+                opened.append((p.sign, p.expr))
+                stack.append([])
+            elif p.kind == "close":
+                sign, outer = opened.pop()
+                inner = sp.Add(*stack.pop())
+                stack[-1].append((-1 if sign == "-" else 1) * outer * inner)
+            elif p.kind in ("factor", "flat") and p.sign == "⋅":
+                product.append(p.expr)
+            else:
+                if product:
+                    stack[-1].append(sp.Mul(*product))
+                product = [(-1 if p.sign == "-" else 1) * p.expr] if p.kind in ("factor", "flat") else []
+                if p.kind == "term":
+                    stack[-1].append((-1 if p.sign == "-" else 1) * p.expr)
+    if product:
+        stack[-1].append(sp.Mul(*product))
+    assert len(stack) == 1 and not opened
+    return sp.Add(*stack[0])
+
+
+@pytest.mark.parametrize("name", QUICK)
+def test_every_line_of_a_broken_entry_holds_whole_terms(name):
+    """Read back, the rows of every broken entry spell the entry: each row a run of whole terms (or a
+    broken term's own factors), each continuation row of the entry's own sum starting with + or −."""
+    from robograde.linebreak import break_sum
+    from robograde.report import display_form
+    from robograde.textmatrix import _measure
+
+    problem = load(PROBLEMS / f"{name}.yaml")
+    for answer in solve(problem).answers:
+        for entry in display_form(problem, answer[1]):
+            for width in (100, 40):
+                rows = break_sum(entry, _measure(width), width, first=12)
+                assert sp.expand(_reassembled(rows) - entry) == 0, entry
+                for row in rows[1:]:
+                    if row.depth == 0 and row.pieces:
+                        assert row.pieces[0].sign in "+-" and not row.pieces[0].lead, row
+
+
 def test_terminal_width_is_the_terminals_or_100(monkeypatch):
     import io
 

@@ -217,3 +217,100 @@ def test_the_readers_new_modules_never_evaluate_either(module):
     source = (ROOT / "cli" / "robograde" / module).read_text()
     assert not re.search(r"(?<![\w.])(eval|exec|compile|__import__)\s*\(", source)
     assert not re.search(r"sympify|parse_expr|lambdify|\bast\b|getattr", source)
+
+
+def test_names_told_in_advance_read_as_when_the_resolver_is_asked():
+    """A NameResolver tells the parser the meanings of names it resolved before (no case
+    correction): each entry reads as with a fresh resolver that is asked about every name."""
+    problem = ProblemSpec.from_file(ROOT / "problems" / "craig-6.7-planar-rr.yaml")
+    warm = NameResolver(problem)
+    texts = ["m2*l1*l2*c2 + m2 L2^2", "c12*g m2 l2 + thetadot1^2", "qd1 qd2 s2 m2 l1 l2", "M2*l1 + c1", "2(m1 + m2) l1^2"]
+    for text in texts * 2:
+        fresh, hits_fresh, hits_warm = NameResolver(problem), set(), set()
+        a = fresh.parse(text, hits_fresh)
+        warm._memo.clear()  # the parse memo aside: only the names are remembered
+        b = warm.parse(text, hits_warm)
+        assert (a._code, a.implicit, str(a)) == (b._code, b.implicit, str(b))
+        assert hits_fresh == hits_warm
+
+
+def test_constants_fold_to_the_float_numpy_computes_and_refuse_overflow_alike():
+    """A constant folded by plain float arithmetic is numpy's float64 result under errstate(over='raise')."""
+    from robograde.program import _fold, _Overflow
+
+    def numpy_fold(func, a, b):
+        try:
+            with np.errstate(over="raise", divide="ignore", invalid="ignore"):
+                return func(a, b)
+        except FloatingPointError:
+            return "overflow"
+
+    rng = random.Random(7)
+    values = [0.0, -0.0, 1.0, -1.5, 1e308, -1e308, 1.7e308, 5e-324, np.inf, -np.inf, np.nan, 0.1, 2 / 3, 1e-300]
+    values += [rng.uniform(-1e3, 1e3) for _ in range(8)]
+    for func in (np.add, np.subtract, np.multiply, np.divide):
+        for a in values:
+            for b in values:
+                x, y = np.float64(a), np.float64(b)
+                want = numpy_fold(func, x, y)
+                try:
+                    got = _fold(func, x, y)
+                except _Overflow:
+                    got = "overflow"
+                if isinstance(want, str) or isinstance(got, str):
+                    assert got == want, (func, a, b)
+                else:
+                    assert type(got) is type(want) and np.signbit(got) == np.signbit(want), (func, a, b)
+                    assert got == want or (np.isnan(got) and np.isnan(want)), (func, a, b)
+
+
+def _sympy_agrees(answer, reference, symbols, values, points, scale, rtol):
+    """The 40-digit test as sympy alone decides it: substitute 40-digit Floats, evalf to 40 digits."""
+    import sympy as sp
+    from robograde.recheck import MAX_POINTS, _value
+
+    names = {s.name for s in answer.free_symbols | reference.free_symbols}
+    for i in list(points)[:MAX_POINTS]:
+        point = {symbols[n]: sp.Float(repr(float(values[n][i])), 40) for n in names if n in symbols}
+        a, b = _value(answer, point), _value(reference, point)
+        if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
+            return None
+        if abs(a.real - b.real) > rtol * max(scale, abs(b.real), 1.0):
+            return False
+    return True
+
+
+def test_the_compiled_40_digit_recheck_decides_as_sympys_evaluation():
+    """The 40-digit recheck runs compiled programs, but its outcome (agree, differ, no evidence) is
+    the one sympy's own 40-digit evaluation gives, for answers given as formulas or as sympy
+    expressions: near cancellations of every size, poles, branch points, undefined points."""
+    import sympy as sp
+    from robograde.recheck import agrees_precisely
+
+    x, y, z = sp.symbols("x y z", real=True)
+    symbols = {"x": x, "y": y, "z": z}
+    rng = np.random.default_rng(3)
+    values = {"x": rng.uniform(-3, 3, 16), "y": rng.uniform(-3, 3, 16), "z": rng.uniform(0.1, 2, 16)}
+    values["x"][3], values["y"][4], values["x"][6], values["y"][7] = 0.0, 1.0, 1.0, 0.0
+    values["x"][5] = values["y"][5]
+    references = ["x*y + z", "cos(x + y)*z^3", "9.81*z*cos(x)", "30deg*x", "1/(x - y)", "sqrt(x)", "log(Abs(x))",
+                  "asin(y/3)", "atan2(y, x)", "sec(x) - cot(z)", "x^-2", "z^y*E^x*pi", "sign(x)*sinh(z)"]
+    wraps = ["{e}", "{e} + 1e12*(sin(x)^2 + cos(x)^2 - 1)", "{e} + 10^40*(sin(y)^2 + cos(y)^2 - 1)",
+             "({e})*(1 + 1e-15)", "({e})*(1 + 1e-22)", "-({e})", "{e} + x - x*(1 + 1e-30)",
+             "{e} + sqrt(sin(x)^2 + cos(x)^2 - 1)", "({e})*x/x", "(({e})^3)^(1/3)", "({e}) + (x + 1e30) - 1e30"]
+    checked = 0
+    for ref_text in references:
+        reference = parse_formula(ref_text, degrees=True).to_sympy(symbols)
+        for wrap in wraps:
+            formula = parse_formula(wrap.format(e=ref_text), degrees=True)
+            answer = formula.to_sympy(symbols)
+            for rtol in (1e-12, 1e-20):
+                for start in (0, 4, 8):
+                    points = list(range(start, start + 8))
+                    want = _sympy_agrees(answer, reference, symbols, values, points, 1.0, rtol)
+                    for given in (formula, answer):
+                        got = agrees_precisely(given, reference, symbols, values, points, 1.0,
+                                               answer_ops=1, reference_ops=1, rtol=rtol)
+                        assert got == want, (wrap.format(e=ref_text), rtol, points, type(given).__name__)
+                        checked += 1
+    assert checked == len(references) * len(wraps) * 12

@@ -14,6 +14,7 @@ import os
 import re
 import shutil
 import subprocess
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -416,3 +417,75 @@ def test_latex_sheet_compiles_with_pdflatex(tmp_path, hostile, which):
     assert done.returncode == 0, done.stdout[-3000:]
     assert (tmp_path / "sheet.pdf").read_bytes().startswith(b"%PDF")
     assert "LaTeX Warning: File" not in done.stdout  # the picture was found
+
+
+# --------------------------------------------------------------------------- a student's version (sheet --student)
+
+VARIED = str(PROBLEMS.parent / "docs" / "examples" / "craig-6.7-varied.yaml")
+COURSE_SECRET = "sheet-test-course-secret-0123456789abcdef"
+
+
+def _student_values(student: str, *secret_args: str) -> tuple[str, str]:
+    """(l1, l2) of the student's version, as the problem file `robograde variant` writes gives them."""
+    result = run("variant", VARIED, "--student", student, *secret_args)
+    assert result.exit_code == 0, result.output
+    doc = yaml.safe_load(result.stdout)
+    l1, l2 = doc["joints"][1]["a"], doc["links"][1]["com"][0]
+    assert doc["links"][0]["com"][0] == l1
+    return f"{l1:g}", f"{l2:g}"
+
+
+def _sheet_md(tmp_path, *args: str) -> tuple[str, object]:
+    out = tmp_path / f"sheet-{len(list(tmp_path.iterdir()))}.md"
+    result = run("sheet", *args, "-o", str(out))
+    return (out.read_text(encoding="utf-8") if out.exists() else ""), result
+
+
+def test_sheet_for_a_student_shows_the_values_of_that_students_variant(tmp_path, monkeypatch):
+    import hashlib
+    import hmac
+
+    monkeypatch.setenv("ROBOGRADE_SECRET", COURSE_SECRET)
+    for student in ("ann", "s1234567", "bob@uni.edu"):
+        l1, l2 = _student_values(student)
+        # l2's value by the documented draw (robograde.variants): HMAC-SHA256 over the domain, problem, student, name
+        message = b"\x00".join((b"robograde-variant/1", b"craig-6.7-varied", student.encode(), b"l2"))
+        k = int.from_bytes(hmac.new(COURSE_SECRET.encode(), message, hashlib.sha256).digest()[:8], "big") % 3
+        assert float(l2) == [0.4, 0.6, 0.8][k]
+        text, result = _sheet_md(tmp_path, VARIED, "--student", student)
+        assert result.exit_code == 0, result.output
+        assert f"The version of student {markdown_text(student)}: `l1 = {l1}`, `l2 = {l2}`" in text
+        # a_1 of the DH table and the centres of mass are the student's numbers (written exactly: 0.55 or 11/20)
+        a1 = re.search(r"^\| 2 \| `0` \| `([^`]+)` \| `0` \| `theta2` \|", text, re.MULTILINE).group(1)
+        com = dict(re.findall(r"^\| ([12]) \| `m[12]` \| `\(([^,`]+), 0, 0\)` \|", text, re.MULTILINE))
+        assert [Fraction(a1), Fraction(com["1"]), Fraction(com["2"])] == [Fraction(l1), Fraction(l1), Fraction(l2)]
+        assert "`l1`" not in text.split("## Links")[1].split("## Drawing")[0]  # no symbol left for a varied length
+        assert f"the version of student {student}: l1={l1} l2={l2}" in result.stderr
+
+
+def test_sheet_for_a_student_reads_the_secret_file_like_variant(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROBOGRADE_SECRET", raising=False)
+    secret = tmp_path / "secret.txt"
+    secret.write_text(COURSE_SECRET + "\n")
+    l1, l2 = _student_values("ann", "--secret-file", str(secret))
+    from_file = run("sheet", VARIED, "--student", "ann", "--secret-file", str(secret), "--format", "html")
+    assert from_file.exit_code == 0 and f"<code>l1 = {l1}</code>, <code>l2 = {l2}</code>" in from_file.stdout
+    monkeypatch.setenv("ROBOGRADE_SECRET", COURSE_SECRET)
+    from_env = run("sheet", VARIED, "--student", "ann", "--format", "html")
+    assert from_env.stdout == from_file.stdout  # the same secret from the environment: the same sheet
+
+
+def test_sheet_for_a_student_of_a_varied_problem_needs_the_course_secret(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROBOGRADE_SECRET", raising=False)
+    text, result = _sheet_md(tmp_path, VARIED, "--student", "ann")
+    assert_one_line_error(result, "vary per student", "--secret-file FILE", "ROBOGRADE_SECRET")
+    assert text == "" and list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_sheet_for_a_student_of_a_problem_that_does_not_vary_is_everyones_sheet(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROBOGRADE_SECRET", raising=False)
+    plain = run("sheet", CRAIG, "--format", "html")
+    student = run("sheet", CRAIG, "--format", "html", "--student", "ann")
+    assert plain.exit_code == student.exit_code == 0
+    assert student.stdout == plain.stdout
+    assert "nothing in craig-6.7-planar-rr varies per student" in student.stderr

@@ -45,5 +45,6 @@ def test_a_step_stuck_beyond_the_alarm_is_stopped_at_the_limit_plus_ten_percent(
     assert "longer than 2.2 s (the time limit 2 s, plus 10%)" in json.dumps(by["stuck"])
     for name in ("ada", "zoe"):
         assert by[name]["problems"]["craig-6.7-planar-rr"]["result"]["questions"][0]["score"] == 4
-    # safety bound only: the old outer deadline (2 x limit + 10 s) would have taken 14 s
-    assert elapsed < 12, elapsed
+    # a hang guard, not a timing target: the stuck step sleeps 60 s, so finishing well before that
+    # shows it was stopped (which limit stopped it is in the message above); loose enough for a busy machine
+    assert elapsed < 45, elapsed

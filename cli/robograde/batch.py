@@ -44,8 +44,6 @@ import multiprocessing
 import os
 import signal
 import stat
-import sys
-import threading
 import time
 from dataclasses import dataclass, field, replace
 from multiprocessing.connection import wait
@@ -54,6 +52,7 @@ from typing import Callable, Iterable, Sequence
 
 from .compare import ProblemReference, Verdict
 from .errors import ResourceLimitError, RobogradeError, SpecError, SubmissionError, format_path
+from .forked import die_with_parent as _die_with_parent
 from .grade import QuestionResult, SubmissionResult, grade_submission
 from .limits import memory_limit, time_budget
 from .parse import Answer, Submission, read_submissions
@@ -639,33 +638,6 @@ class _Settings:
     secret: bytes | None = field(default=None, repr=False)
     #: the workers write their records themselves with it (None: they send them to the parent)
     store: RecordStore | None = None
-
-
-_PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent(parent: int) -> None:
-    """Make this worker die when the parent does, even by ``kill -9``: on Linux the kernel
-    sends SIGKILL when the parent exits (``prctl(PR_SET_PDEATHSIG)``); everywhere a watcher
-    thread exits once the parent pid is gone (the worker is re-parented)."""
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
-        except (OSError, AttributeError, ValueError):
-            pass
-    if os.getppid() != parent:  # the parent died before the line above took effect
-        os._exit(1)
-
-    def watch() -> None:
-        while True:
-            time.sleep(0.5)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def _worker(conn, problems, references, settings: _Settings, parent: int | None = None) -> None:

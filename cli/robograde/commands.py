@@ -501,13 +501,22 @@ def _default_cache() -> str:
 @click.option("--pose", "pose", multiple=True, metavar="NAME=VALUE",
               help="Draw the arm with this joint value or length (repeatable; e.g. theta1=30deg, d2=0.5) [default: zero pose].")
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write here (md and latex also write their picture beside it).")
+@click.option("--student", default=None, metavar="ID", help="The sheet of this student's version of a varied problem.")
+@_secret_file
 @reports_errors
-def sheet_command(problem, fmt, pose, output):
+def sheet_command(problem, fmt, pose, output, student, secret_file):
     """Write the problem sheet of PROBLEM for students: DH table, parameters, links, a drawing, the questions."""
     from .sheet import make_sheet
     from .spec import ProblemSpec
+    from .variants import load_secret, variant
 
-    sheet = make_sheet(ProblemSpec.from_file(problem), fmt, pose, output)
+    spec = ProblemSpec.from_file(problem)
+    version = None
+    if student is not None:
+        version = variant(spec, load_secret(secret_file) if spec.variation else None, student)
+        click.echo(f"the version of student {printable(version.student)}: {version.label}" if version.values else
+                   f"note: nothing in {printable(spec.id)} varies per student; this is the sheet every student gets", err=True)
+    sheet = make_sheet(spec, fmt, pose, output, version=version)
     if output is None:
         click.echo(sheet.text, nl=False)
     else:

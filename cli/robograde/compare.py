@@ -32,6 +32,7 @@ from .parse import Answer, Unreadable, entry_label
 from .recheck import MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely
 from .reference import REFERENCE_BUDGET, SAMPLES, ProblemReference, QuestionReference
 from .rules import apply_rules
+from .sentences import EntryAsRead, Sentence
 from .spec import Question
 from .verdicts import MISTAKES, EntryVerdict, Mistake, Verdict
 
@@ -420,7 +421,7 @@ def _agrees_precisely(formula, qref: QuestionReference, r, c, values, points, sc
     if formula.op_count > MAX_ANSWER_OPS or qref.op_count(r, c) > MAX_REFERENCE_OPS:
         return None
     return agrees_precisely(
-        formula.to_sympy(pr.symbols), qref.exact[r, c], pr.symbols, values, points, scale,
+        formula, qref.exact[r, c], pr.symbols, values, points, scale,
         answer_ops=formula.op_count, reference_ops=qref.op_count(r, c), rtol=rtol,
     )
 
@@ -501,7 +502,8 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
     entry line explains, then how entries written with implicit products were read."""
     question = qref.question
     label = {e.index: entry_label(question.id, e.index, qref.shape) for e in entries}
-    read_as = [f"{label[e.index]}: read '{e.read_as[0]}' as '{e.read_as[1]}'." for e in entries if e.read_as]
+    read_as = [Sentence.of(f"{label[e.index]}: read '{e.read_as[0]}' as '", EntryAsRead(e.index, e.read_as[1]), "'.")
+               for e in entries if e.read_as]
     sampled = [label[e.index] for e in entries if e.verdict == "correct" and e.method == "numeric" and not e.constant]
     sampled_note = ([f"{', '.join(sampled)}: right at every sample point, but not proven exactly (method: numeric)."]
                     if sampled and len(entries) > 1 else
@@ -518,20 +520,23 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
         if e.verdict == "invalid":
             out.append(f"{where}could not be compared (undefined at most sample points).")
             continue
-        sentence = " ".join(entry_sentence(c, e) for c in e.mistakes) or "not equal to the correct value."
+        # the parts of the sentence: text, and the names and expressions in it (a Sentence writes them
+        # plain, as sympy does, and keeps them for a report that writes them readably)
+        sentence: list = [" ".join(entry_sentence(c, e) for c in e.mistakes) or "not equal to the correct value."]
+        point: list = []
+        for k, (n, v) in enumerate(e.counterexample or ()):
+            point += [", " if k else "", sp.Symbol(n), f"={_fmt(v)}"]
         if e.counterexample and "undefined" in e.mistakes:
-            point = ", ".join(f"{n}={_fmt(v)}" for n, v in e.counterexample)
-            sentence += f" For example at {point} it is undefined" + (f", where the correct value is {_fmt(e.expected)}." if reveal else ".")
+            sentence += [" For example at ", *point, " it is undefined"
+                         + (f", where the correct value is {_fmt(e.expected)}." if reveal else ".")]
         elif e.counterexample:
-            point = ", ".join(f"{n}={_fmt(v)}" for n, v in e.counterexample)
-            detail = f" For example at {point} it gives {_fmt(e.got)}"
-            detail += f" instead of {_fmt(e.expected)}." if reveal else "."
-            sentence += detail
+            sentence += [" For example at ", *point, f" it gives {_fmt(e.got)}"
+                         + (f" instead of {_fmt(e.expected)}." if reveal else ".")]
         elif e.counterexample is not None and e.got is not None and "zero_given" not in e.mistakes:
-            sentence += f" The answer is the constant {_fmt(e.got)}."
+            sentence.append(f" The answer is the constant {_fmt(e.got)}.")
         if reveal:
-            sentence += f" Expected: {sp.sstr(qref.readable(*e.index))}."
-        out.append(where + sentence)
+            sentence += [" Expected: ", qref.readable(*e.index), "."]
+        out.append(Sentence.of(where, *sentence))
     if len(wrong) > 12:
         out.append(f"... and {len(wrong) - 12} more wrong entries.")
     explained = {c for e in entries for c in e.mistakes}

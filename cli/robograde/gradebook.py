@@ -44,6 +44,7 @@ from .errors import OutputError, SubmissionError
 from .escape import code_block, code_span, csv_cell, html_text, json_text, markdown, printable, xml_text
 from .html import feedback_page, parts_html, rendered_entries
 from .report import result_data, result_text
+from .textmatrix import DEFAULT_WIDTH
 from .roster import lookalike_ids, read_roster, scan_class
 from .spec import ProblemSpec
 from .variants import require_secret
@@ -77,7 +78,8 @@ def plural(n: int, word: str, many: str | None = None) -> str:
 def render_result(result) -> dict:
     """What a student's record keeps of a graded problem: the check JSON data, the check report, and
     what the HTML feedback renders (each entry as read, as MathML; :func:`robograde.html.rendered_entries`)."""
-    return {"result": result_data(result), "text": result_text(result), "rendered": rendered_entries(result)}
+    return {"result": result_data(result), "text": result_text(result, width=DEFAULT_WIDTH),  # never the terminal's
+            "rendered": rendered_entries(result)}
 
 
 def layout_of(problems: dict[str, ProblemSpec]) -> Layout:
@@ -729,38 +731,36 @@ def _not_feedback(entry: Path) -> bool:
     return not (entry.suffix in (".md", ".json", ".html") and entry.is_file() and not entry.is_symlink())
 
 
+#: The fewest students whose reports are rendered in parallel (with more than one job): fewer
+#: are rendered faster than processes are forked.
+PARALLEL_FROM = 48
+#: Students per rendering task (the processes take the next task as each one is done).
+CHUNK = 64
+
+
 def write_outputs(out: str | Path, records: Sequence[dict], problems: Layout, not_graded: Iterable[dict] = (),
-                  stage: StagedOutputs | None = None) -> None:
+                  stage: StagedOutputs | None = None, *, jobs: int = 1) -> None:
     """grades.csv, feedback/<student>.md, .json and .html, summary.md and summary.json, report.html
     and its plots/ (:mod:`robograde.classreport`), switched in together (see :class:`StagedOutputs`;
     ``stage`` adds them to a larger set of outputs).
 
     The feedback folder holds exactly the feedback of ``records``: that of students no longer in the
     class is gone (files other than .md, .json and .html in it are kept); so does plots/.
+
+    With ``jobs`` > 1 (and at least :data:`PARALLEL_FROM` students), the feedback files are rendered
+    by up to ``jobs`` forked processes (:func:`robograde.forked.fork_map`) while the parent draws the
+    class report: the same bytes as rendered here alone. The parent stages and switches in every
+    file, as with one job.
     """
     if stage is None:
         with StagedOutputs(out) as own:
-            return write_outputs(out, records, problems, not_graded, own)
+            return write_outputs(out, records, problems, not_graded, own, jobs=jobs)
     out = Path(out)
     not_graded = list(not_graded)
-    names = feedback_names(r["student"] for r in records)
-    files = {}
-    for r in records:
-        name = names[r["student"]]
-        mine = [e for e in not_graded if e.get("student") == r["student"]]
-        files[f"{name}.md"] = feedback_markdown(r, problems, mine)
-        total, max_total = totals(r, problems)
-        files[f"{name}.html"] = feedback_page(r, problems, mine, total=total, max_total=max_total)
-        data = {"student": r["student"], "total": totals(r, problems)[0], "max_total": totals(r, problems)[1],
-                "problems": {pid: _feedback_problem(r["problems"][pid]) for pid in problems}, "errors": r["errors"],
-                "not_graded": [*({"file": s["file"], "reason": s["reason"]} for s in r.get("skipped", [])),
-                               *({k: v for k, v in e.items() if k != "student"} for e in mine)],
-                "identity": r.get("identity", [])}
-        files[f"{name}.json"] = _json(data)
+    files, report = _rendered(records, problems, not_graded, jobs)
     stage.folder(out / "feedback", files, keep=_not_feedback)
-    from .classreport import PLOTS, class_report, summary_lines  # matplotlib is loaded only here
+    from .classreport import PLOTS, summary_lines
 
-    report = class_report(records, problems)
     stage.folder(out / PLOTS, report.images)
     stage.write(out / "report.html", report.html)
     data = summary(records, problems, not_graded)
@@ -768,6 +768,55 @@ def write_outputs(out: str | Path, records: Sequence[dict], problems: Layout, no
     plots = summary_lines(report)
     stage.write(out / "summary.md", summary_markdown(data) + ("\n".join(plots) + "\n" if plots else ""))
     stage.write(out / "grades.csv", grades_csv(records, problems))  # switched in last
+
+
+def _rendered(records: Sequence[dict], problems: Layout, not_graded: list[dict], jobs: int):
+    """(feedback file name -> text, the class report) of ``records``: rendered here, or with ``jobs``
+    > 1 the feedback by forked processes, in chunks of :data:`CHUNK` students, while the parent
+    draws the class report (whose plots it may have drawn before, :func:`robograde.classreport.class_report`)."""
+    names = feedback_names(r["student"] for r in records)
+    by_student: dict[str, list[dict]] = {}
+    for e in not_graded:
+        by_student.setdefault(e.get("student"), []).append(e)
+
+    def feedback(start: int, stop: int) -> dict[str, str]:
+        return _feedback_files(records[start:stop], problems, names, by_student)
+
+    def report():
+        from .classreport import class_report  # matplotlib is loaded only here
+
+        return class_report(records, problems)
+
+    if jobs <= 1 or len(records) < PARALLEL_FROM:
+        return feedback(0, len(records)), report()
+    from .forked import fork_map
+
+    chunks = [(start, min(start + CHUNK, len(records))) for start in range(0, len(records), CHUNK)]
+    parts, drawn = fork_map([lambda a=a, b=b: feedback(a, b) for a, b in chunks], jobs, meanwhile=report)
+    files: dict[str, str] = {}
+    for part in parts:
+        files.update(part)
+    return files, drawn
+
+
+def _feedback_files(records: Sequence[dict], problems: Layout, names: dict[str, str],
+                    not_graded: dict[str | None, list[dict]]) -> dict[str, str]:
+    """feedback/<name>.md, .html and .json of each of ``records`` (``not_graded``: each student's
+    files not graded, by student)."""
+    files = {}
+    for r in records:
+        name = names[r["student"]]
+        mine = not_graded.get(r["student"], [])
+        total, max_total = totals(r, problems)
+        files[f"{name}.md"] = feedback_markdown(r, problems, mine)
+        files[f"{name}.html"] = feedback_page(r, problems, mine, total=total, max_total=max_total)
+        data = {"student": r["student"], "total": total, "max_total": max_total,
+                "problems": {pid: _feedback_problem(r["problems"][pid]) for pid in problems}, "errors": r["errors"],
+                "not_graded": [*({"file": s["file"], "reason": s["reason"]} for s in r.get("skipped", [])),
+                               *({k: v for k, v in e.items() if k != "student"} for e in mine)],
+                "identity": r.get("identity", [])}
+        files[f"{name}.json"] = _json(data)
+    return files
 
 
 def _feedback_problem(entry: dict) -> dict:
@@ -843,7 +892,8 @@ def grade_and_report(
     if graded.missing:  # every student of the run has a record once grade_class returns; never drop one quietly
         raise SubmissionError.at(out, ("records",), f"no current record for {', '.join(graded.missing)}; run the same command again")
     records = [graded.records[s] for s in sorted(graded.records)]
-    write_reports(out, records, layout, not_graded, junit=junit, gradescope=gradescope, digests=digests)
+    write_reports(out, records, layout, not_graded, junit=junit, gradescope=gradescope, digests=digests,
+                  jobs=options.get("jobs") or os.cpu_count() or 1)
     return run, records, layout
 
 
@@ -851,11 +901,12 @@ _UNSET = object()
 
 
 def write_reports(out, records, layout: Layout, not_graded: Iterable[dict] = (), *, junit: str | None = None,
-                  gradescope: str | None = None, digests=_UNSET) -> None:
+                  gradescope: str | None = None, digests=_UNSET, jobs: int = 1) -> None:
     """All report outputs of a run, from its records, switched in together (:class:`StagedOutputs`):
     ``layout.json`` and ``problems.json`` (``digests``: each problem's digest), the JUnit XML and
-    Gradescope JSON when asked for, the feedback, the summaries and ``grades.csv``. Raises
-    :class:`OutputError` (and changes nothing) when they cannot all be written."""
+    Gradescope JSON when asked for, the feedback, the summaries and ``grades.csv`` (rendered by up
+    to ``jobs`` processes, see :func:`write_outputs`). Raises :class:`OutputError` (and changes
+    nothing) when they cannot all be written."""
     with StagedOutputs(out) as stage:
         stage.write(Path(out) / "layout.json", json.dumps(layout, indent=2) + "\n")
         if digests is not _UNSET:
@@ -864,16 +915,18 @@ def write_reports(out, records, layout: Layout, not_graded: Iterable[dict] = (),
             stage.write(Path(junit), junit_xml(records, layout))
         if gradescope and records:
             stage.write(Path(gradescope), gradescope_json(records[0], layout))
-        write_outputs(out, records, layout, not_graded, stage)
+        write_outputs(out, records, layout, not_graded, stage, jobs=jobs)
 
 
-def merge_outputs(outs: Sequence[str], into: str, *, junit: str | None = None) -> tuple[list[dict], Layout, list[str]]:
+def merge_outputs(outs: Sequence[str], into: str, *, junit: str | None = None,
+                  jobs: int | None = None) -> tuple[list[dict], Layout, list[str]]:
     """``robograde merge``: combine the records of several (shard) output folders into one.
 
     Only each folder's current records are taken: those of the students its last run graded
     (``students.json``), graded as that run graded them. A folder whose last run did not finish
     is refused, and so are two folders holding different records for one student. Returns the
-    records, the layout, and notes (records ignored as stale).
+    records, the layout, and notes (records ignored as stale). The reports are rendered by up to
+    ``jobs`` processes (all cores by default), the same bytes as with one.
     """
     layouts = [read_layout(o) for o in outs]
     digests = [_read_json(Path(o) / "problems.json") for o in outs]
@@ -912,7 +965,7 @@ def merge_outputs(outs: Sequence[str], into: str, *, junit: str | None = None) -
         remove_stale_records(target, merged)
         for r in records:
             write_atomic(record_path(target, r["student"]), json.dumps(r, sort_keys=True, indent=1))
-    write_reports(into, records, layouts[0], not_graded_list, junit=junit, digests=digests[0])
+    write_reports(into, records, layouts[0], not_graded_list, junit=junit, digests=digests[0], jobs=jobs or os.cpu_count() or 1)
     notes = [f"{run.folder}: ignored {plural(len(run.stale), 'stale record')} (not of its last run's students)" for run in runs if run.stale]
     notes += [f"{run.folder}: {plural(len(run.unverified), 'record')} not signed with your key (graded by another user or "
               "machine), merged as they are" for run in runs if run.unverified]

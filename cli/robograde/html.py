@@ -33,6 +33,7 @@ from sympy.printing.pretty.pretty_symbology import greek_unicode
 
 from .errors import ResourceLimitError
 from .escape import html_text
+from .linebreak import Measure, break_sum
 from .parse import NotRead, Unreadable, entry_label
 from .report import decimals, describe, display_form
 
@@ -54,9 +55,11 @@ __all__ = [
 #: A formula with more operations than this is shown as written, not rendered (it would be
 #: unreadable as mathematics anyway, and its MathML large).
 MAX_RENDERED_OPS = 1500
-#: Sums longer than this (in characters of their plain text) are written term by term, each term
-#: its own <math> element, so that the browser may break the line between terms (and only there).
-WRAP_CHARS = 24
+#: Entries longer than this (characters of their plain text) are broken over rows: on the answer
+#: key's page, in a table cell of a check page (its own column, or beside the expected entry).
+KEY_CHARS = 96
+CELL_CHARS = 56
+REVEAL_CELL_CHARS = 32
 #: A matrix wider than this (characters of its widest row), or with an entry longer than
 #: ENTRY_CHARS, is shown entry by entry.
 MATRIX_CHARS = 72
@@ -165,7 +168,7 @@ def _typeset(root: ET.Element) -> None:
 _MATH_TAGS = frozenset("""mrow mi mn mo ms mtext mspace msub msup msubsup mfrac msqrt mroot mover munder munderover
     mtable mtr mtd mstyle mpadded mphantom merror semantics""".split())
 _MATH_ATTRS = frozenset("""mathvariant accent accentunder linethickness form stretchy fence separator lspace rspace
-    columnalign rowalign columnspacing rowspacing displaystyle scriptlevel largeop movablelimits symmetric""".split())
+    columnalign rowalign columnspacing rowspacing width displaystyle scriptlevel largeop movablelimits symmetric""".split())
 _SAFE_VALUE = re.compile(r"[A-Za-z0-9 .%+\-]{0,40}")
 
 
@@ -202,29 +205,92 @@ def _plain_length(expr: sp.Basic) -> int:
     return len(sp.sstr(expr).replace("*", ""))
 
 
-def expression_parts(expr: sp.Basic) -> list[str]:
-    """One expression (already in display form) as MathML fragments: one, or for a long sum one
-    per term (``+ term``), each to be its own ``<math>`` element (see :func:`parts_html`)."""
-    if isinstance(expr, sp.Add) and _plain_length(expr) > WRAP_CHARS:
-        terms = expr.as_ordered_terms()
-        parts = [math_fragment(terms[0])]
-        for t in terms[1:]:
-            sign, t = ("\u2212", -t) if t.could_extract_minus_sign() else ("+", t)
-            parts.append(f'<mo form="infix">{sign}</mo>{math_fragment(t)}')
-        return parts
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
+
+
+def _shown_length(expr: sp.Basic) -> int:
+    """About how wide ``expr`` renders, in characters, counting each symbol as it is typeset (θ̇₂ and c₁₂
+    as two letters, I_zz,1 as three, a subscript as 0.7 of a letter): what the rows are filled by."""
+
+    def shown(m) -> str:
+        name = m.group(0)
+        parts = _NAME.fullmatch(name)
+        if parts is None or name in ("sin", "cos", "tan", "sqrt", "exp", "log"):
+            return name
+        base, index = parts["base"], parts["idx"] or ""
+        letters = 1 if (base in greek_unicode or len(base) == 1) else (2.4 if re.fullmatch(r"I[xyz]{2}", base) else len(base))
+        return "x" * round(letters + 0.7 * len(index) + 0.49)
+
+    return len(_IDENTIFIER.sub(shown, sp.sstr(expr)).replace("*", ""))
+
+
+def _op_mathml(sign: str, lead: bool, row_start: bool) -> str:
+    if sign == "\u22c5":
+        return "<mo>\u22c5</mo>"
+    if lead:
+        return "<mo form=\"prefix\">\u2212</mo>" if sign == "-" else ""
+    return '<mo form="infix">' + ("\u2212" if sign == "-" else "+") + "</mo>"
+
+
+def _factor_mathml(f: sp.Basic) -> str:
+    inner = math_fragment(f)
+    if f.is_Add:
+        return f'<mrow><mo stretchy="false">(</mo>{inner}<mo stretchy="false">)</mo></mrow>'
+    return inner
+
+
+def _rows_mathml(expr: sp.Basic, width: int) -> str:
+    """A long entry as an ``<mtable>``, one left-aligned row per line of :func:`robograde.linebreak.break_sum`
+    (widths estimated from the plain length), each line after the first indented and starting with its
+    operator; a term too wide for a row of its own broken inside its parentheses."""
+    measure = Measure(
+        term=lambda e: _shown_length(e) + (2 if e.is_Add else 0),
+        op=lambda s, lead, start: (1 if lead and s == "-" else 0) if lead else (2 if start else 3),
+        open=lambda outer: (0 if outer == 1 else _shown_length(outer)) + 1,
+        close=1,
+        hang=lambda depth, column: 2 * (depth + 1),
+    )
+    rows = []
+    for i, row in enumerate(break_sum(expr, measure, width)):
+        cells = [f'<mspace width="{row.depth + 1}em"></mspace>'] if i else []
+        for k, p in enumerate(row.pieces):
+            op = _op_mathml(p.sign, p.lead, i > 0 and k == 0)
+            if p.kind == "close":
+                cells.append('<mo stretchy="false">)</mo>')
+            elif p.kind == "open":
+                cells.append(op + ("" if p.expr == 1 else math_fragment(p.expr)) + '<mo stretchy="false">(</mo>')
+            elif p.kind == "term":
+                cells.append(op + math_fragment(p.expr))
+            else:
+                cells.append(op + _factor_mathml(p.expr))
+        rows.append(f'<mtr><mtd columnalign="left"><mrow>{"".join(cells)}</mrow></mtd></mtr>')
+    return f'<mtable columnalign="left" rowspacing="0.4em">{"".join(rows)}</mtable>'
+
+
+def expression_parts(expr: sp.Basic, width: int = KEY_CHARS) -> list[str]:
+    """One expression (already in display form) as MathML fragments, each to be its own ``<math>``
+    element (see :func:`parts_html`): the expression, or, when its plain text is longer than
+    ``width`` characters, its lines as rows of one ``<mtable>`` (broken only between whole terms,
+    :mod:`robograde.linebreak`, as the text and LaTeX keys are)."""
+    if isinstance(expr, sp.Expr) and _shown_length(expr) > width:
+        return [_rows_mathml(expr, width)]
     return [math_fragment(expr)]
 
 
 def parts_html(parts: Sequence[str]) -> str:
-    """MathML fragments as HTML, each checked again (:func:`safe_math`): one ``<math>`` element, or
-    several side by side, which the browser lays out like words and breaks between."""
-    safe = [_math(safe_math(p)) for p in parts]
+    """MathML fragments as HTML, each checked again (:func:`safe_math`): one ``<math>`` element (a block
+    of its own for an entry broken over rows), or several side by side, which the browser lays out like
+    words and breaks between."""
+    safe = [safe_math(p) for p in parts]
+    if len(safe) == 1 and safe[0].startswith("<mtable"):
+        return f'<div class="rows">{_math(safe[0])}</div>'
+    safe = [_math(p) for p in safe]
     return safe[0] if len(safe) == 1 else '<span class="terms">' + "<wbr>".join(safe) + "</span>"
 
 
-def expression_html(expr: sp.Basic) -> str:
+def expression_html(expr: sp.Basic, width: int = KEY_CHARS) -> str:
     """One expression (already in display form) as HTML (:func:`expression_parts`, :func:`parts_html`)."""
-    return parts_html(expression_parts(expr))
+    return parts_html(expression_parts(expr, width))
 
 
 def _label_html(label: str) -> str:
@@ -245,7 +311,7 @@ def matrix_html(qid: str, matrix: sp.MatrixBase) -> str:
         for c in range(cols):
             label = entry_label(qid, (r, c), (rows, cols))
             blocks.append(f'<div class="expr entry">{_label_html(label)} <math><mo>=</mo></math> '
-                          f"{expression_html(matrix[r, c])}</div>")
+                          f"{expression_html(matrix[r, c], KEY_CHARS - len(label) - 3)}</div>")
     return '<div class="entries-list">' + "\n".join(blocks) + "</div>"
 
 
@@ -257,10 +323,10 @@ def _student_expr(problem, formula) -> sp.Basic:
     return display_form(problem, expr)
 
 
-def _render(make) -> list[str] | None:
+def _render(make, width: int = CELL_CHARS) -> list[str] | None:
     """The MathML fragments of one entry, or None when it cannot be rendered (it is then shown as written)."""
     try:
-        return expression_parts(make())
+        return expression_parts(make(), width)
     except (MemoryError, ResourceLimitError):  # a safety net that fired is a stated timeout, never a silent omission
         raise
     except Exception:  # noqa: BLE001 -- a rendering problem never changes a grade: the entry is shown as written
@@ -276,6 +342,7 @@ def rendered_entries(result, *, reference=None, reveal: bool = False) -> dict:
     problem = result.problem
     reveal = reveal and problem.reveal and reference is not None
     answers = {a.question_id: a for a in result.answers}
+    cell = REVEAL_CELL_CHARS if reveal else CELL_CHARS  # the width of a table cell, in characters
     questions = {}
     for r in result.results:
         q, v = r.question, r.verdict
@@ -290,17 +357,50 @@ def rendered_entries(result, *, reference=None, reveal: bool = False) -> dict:
                 item["written"] = formula.text
             elif formula is not None and not isinstance(formula, NotRead):
                 if formula.op_count <= MAX_RENDERED_OPS:
-                    item["read"] = _render(lambda f=formula: _student_expr(problem, f))
+                    item["read"] = _render(lambda f=formula: _student_expr(problem, f), cell)
                 if e.read_as is not None:
                     item["written"] = e.read_as[0]
             if reveal and e.verdict != "correct":
                 qref = reference.question(q.id)
-                item["expected"] = _render(lambda i=e.index, qr=qref: display_form(problem, decimals(qr.readable(*i))))
+                item["expected"] = _render(lambda i=e.index, qr=qref: display_form(problem, decimals(qr.readable(*i))),
+                                           cell)
             entries[label] = {k: val for k, val in item.items() if val is not None}
-        questions[q.id] = {"title": describe(q), "entries": entries}
+        questions[q.id] = {"title": describe(q), "entries": entries,
+                           "feedback": _feedback_lines(problem, v, answer, entries)}
         if answer is not None and answer.rows is not None and not v.entries and answer.text:
             questions[q.id]["written"] = answer.text  # a wrong shape: nothing was read entry by entry
     return {"title": problem.title or problem.id, "questions": questions}
+
+
+def _feedback_lines(problem, verdict, answer, entries: Mapping) -> list[str]:
+    """A question's feedback for the page, without what its table of entries already renders: an
+    entry's reading (``read ... as ...``) when the table shows it rendered, and the expected entry
+    (``Expected: ...``) when the table shows that; the rest (diagnoses, counterexamples, hints,
+    notes) with its names and expressions written as the text report writes them (l₁, θ̇₁, c₁₂)."""
+    from .report import feedback_line
+    from .sentences import EntryAsRead, Sentence
+    from .solving import written_decimals
+
+    shape = verdict.expected_shape
+    out = []
+    written = None  # the problem's written decimals (9.81), found once when a sentence needs them
+    for text in verdict.feedback:
+        if verdict.status == "correct" and text == "Correct.":
+            continue
+        if isinstance(text, Sentence):
+            written = written_decimals(problem) if written is None else written
+            parts = text.parts
+            read = [p for p in parts if isinstance(p, EntryAsRead)]
+            if read and all(entries.get(entry_label(verdict.question_id, p.index, shape), {}).get("read") for p in read):
+                continue
+            shown = [label for label, item in entries.items() if item.get("expected")]
+            if len(parts) >= 4 and parts[-3] == " Expected: " and parts[-1] == "." and parts[0] in {f"{x}: " for x in shown}:
+                text = Sentence(parts[:-3])
+        out.append(feedback_line(problem, text, answer, shape, written))
+    for m in verdict.mistakes:  # a diagnosis no feedback line states (as the text report adds them)
+        if m.code != "unreadable" and not any(m.message in f for f in verdict.feedback):
+            out.append(m.message)
+    return out
 
 
 def _graded_grid(answer, shape):
@@ -331,6 +431,8 @@ p, li { overflow-wrap: anywhere; }
 math { font-size: 1.1em; font-family: "Latin Modern Math", "STIX Two Math", "Cambria Math", "DejaVu Math TeX Gyre", math; }
 .expr { overflow-x: auto; overflow-y: hidden; max-width: 100%; padding: .2em 0; }
 .entries-list .entry { margin: .25em 0 .55em; }
+.expr .rows { margin: .15em 0 .15em 1em; }
+mtable[columnalign="left"] > mtr > mtd { text-align: left; }
 .label { font-family: "DejaVu Sans Mono", ui-monospace, monospace; font-size: .9em; white-space: nowrap; }
 code { font-family: "DejaVu Sans Mono", ui-monospace, monospace; font-size: .88em; background: #f4f4f4;
        padding: 0 .2em; border-radius: .2em; overflow-wrap: anywhere; white-space: pre-wrap; }
@@ -406,7 +508,9 @@ def problem_section(data: Mapping, rendered: Mapping | None, *, level: int = 2) 
                    f"{html_text(head)} {_badge(verdict)}<span class=\"note\">{html_text(how)}</span></{h}>")
         if q.get("score_explanation"):
             out.append(f'<p class="note">score: {html_text(q["score_explanation"])}</p>')
-        feedback = [f for f in q.get("feedback", []) if not (verdict == "correct" and f == "Correct.")]
+        feedback = extra.get("feedback")  # what the table does not show, readable (rendered_entries)
+        if not (isinstance(feedback, list) and all(isinstance(f, str) for f in feedback)):
+            feedback = [f for f in q.get("feedback", []) if not (verdict == "correct" and f == "Correct.")]
         if feedback:
             out.append('<ul class="feedback">' + "".join(f"<li>{html_text(f)}</li>" for f in feedback) + "</ul>")
         if isinstance(extra.get("written"), str):

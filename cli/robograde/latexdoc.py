@@ -5,8 +5,9 @@
 - :func:`tex_width`: the typeset width (pt, 11pt type) of a math formula, estimated from its LaTeX.
 - :func:`matrix_block`: a matrix as one ``bmatrix`` when it fits the text width, otherwise its
   entries one per line in ``align*`` (``M_{12} = M_{21} &= ...`` for a symmetric matrix), each
-  entry broken at its top-level + and − into lines that fit, a long factor of a term broken the
-  same way between ``\\bigl(`` and ``\\bigr)``.
+  entry broken only between whole terms into lines that fit, a long factor of a term broken the
+  same way between ``\\bigl(`` and ``\\bigr)`` (the layout of :mod:`robograde.linebreak`, shared
+  with the text and HTML keys).
 - :func:`document`: a complete document (``article``, ``amsmath``, a title, no date).
 
 Nothing here changes an expression: only how it is named and where lines end.
@@ -17,6 +18,8 @@ from __future__ import annotations
 import re
 
 import sympy as sp
+
+from .linebreak import Measure, break_sum
 
 __all__ = ["TEXT_WIDTH_PT", "document", "latex_names", "matrix_block", "tex_escape", "tex_width"]
 
@@ -200,68 +203,50 @@ def _tex(expr: sp.Expr, names: dict) -> str:
     return sp.latex(expr, symbol_names=names)
 
 
-def _signed(term: sp.Expr) -> tuple[str, sp.Expr]:
-    return ("-", -term) if term.could_extract_minus_sign() else ("+", term)
+def _op(sign: str, lead: bool, row_start: bool) -> str:
+    if sign == "⋅":
+        return r" \cdot "
+    if lead:
+        return "- " if sign == "-" else ""
+    return f"{sign} " if row_start else f" {sign} "
 
 
-def _split_factor(term: sp.Expr):
-    if not term.is_Mul:
-        return None
-    num, den = sp.fraction(term)
-    factors = list(sp.Mul.make_args(num))
-    sums = [f for f in factors if f.is_Add]
-    if not sums:
-        return None
-    inner = max(sums, key=lambda f: len(str(f)))
-    rest = list(factors)
-    rest.remove(inner)
-    return sp.Mul(*rest) / den, inner
+def _factor(f: sp.Expr, names: dict) -> str:
+    text = _tex(f, names)
+    return r"\left(" + text + r"\right)" if f.is_Add else text
 
 
-def _pack(expr: sp.Expr, names: dict, first: float, width: float, depth: int = 0) -> list[str]:
-    """Lines of the right-hand side ``expr``: the first starts at ``first`` pt, the others after
-    ``depth + 1`` quads; none past ``width`` pt where that can be helped.
+def _opening(outer: sp.Expr, names: dict) -> str:
+    return ("" if outer == 1 else _tex(outer, names) + " ") + r"\bigl("
 
-    Every line after the first begins with its operator (``+ ...``); the caller indents them by
-    one quad per level. A term too wide for a line of its own has its widest sum broken the same
-    way between ``\\bigl(`` and ``\\bigr)``.
-    """
-    lines: list[str] = []
-    current, used = "", first
-    terms = list(expr.as_ordered_terms()) if expr.is_Add else [expr]
-    indent = 11.0 * (depth + 1)
-    for term in terms:
-        sign, body = _signed(term)
-        text = _tex(body, names)
-        op = ("- " if sign == "-" else "") if not current else f" {sign} "
-        w = tex_width(op + text)
-        if used + w <= width:
-            current, used = current + op + text, used + w
-            continue
-        if current:  # the term starts a line of its own
-            lines.append(current)
-            op = f"{sign} "
-            current, used = "", indent
-            w = tex_width(op + text)
-            if used + w <= width:
-                current, used = op + text, used + w
-                continue
-        split = _split_factor(body) if depth < 3 else None
-        if split is None:
-            current, used = current + op + text, used + w  # indivisible: it overflows
-            continue
-        outer, inner = split
-        opening = op + ("" if outer == 1 else _tex(outer, names) + " ") + r"\bigl("
-        inner_lines = _pack(inner, names, used + tex_width(opening), width - 5.0, depth + 1)
-        if len(inner_lines) == 1:
-            current += opening + inner_lines[0] + r"\bigr)"
-            used += tex_width(opening + inner_lines[0]) + 5.0
-            continue
-        lines.append(current + opening + inner_lines[0])
-        lines += [r"\quad " + line for line in inner_lines[1:-1]]
-        current = r"\quad " + inner_lines[-1] + r"\bigr)"
-        used = indent + 11.0 + tex_width(inner_lines[-1]) + 5.0
-    lines.append(current)
+
+def _pack(expr: sp.Expr, names: dict, first: float, width: float) -> list[str]:
+    """Lines of the right-hand side ``expr`` (:func:`robograde.linebreak.break_sum`): the first starts
+    at ``first`` pt, the others one quad further in per opened parenthesis; none past ``width`` pt
+    where that can be helped. Every line after the first begins with its operator (``+ ...``); a term
+    too wide for a line of its own has its widest sum broken the same way between ``\\bigl(`` and
+    ``\\bigr)``."""
+    measure = Measure(
+        term=lambda e: tex_width(_factor(e, names)),
+        op=lambda s, lead, start: tex_width(_op(s, lead, start)),
+        open=lambda outer: tex_width(_opening(outer, names)),
+        close=5.0,
+        hang=lambda depth, column: 11.0 * (depth + 1),
+    )
+    lines = []
+    for i, row in enumerate(break_sum(expr, measure, width, first=first)):
+        text = []
+        for k, p in enumerate(row.pieces):
+            op = _op(p.sign, p.lead, i > 0 and k == 0)
+            if p.kind == "close":
+                text.append(r"\bigr)")
+            elif p.kind == "open":
+                text.append(op + _opening(p.expr, names))
+            elif p.kind == "term":
+                text.append(op + _tex(p.expr, names))
+            else:
+                text.append(op + _factor(p.expr, names))
+        lines.append(r"\quad " * row.depth + "".join(text))
     return lines
 
 

@@ -26,12 +26,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .signing import (
+    PRIVATE_FILE,
+    PRIVATE_FOLDER,
     SigningKey,
     Unreadable,
     _b,
     _canonical,
-    _unsafe_folder,
     code_digest,
+    private_folder,
     read_regular,
     signing_key,
 )
@@ -70,7 +72,9 @@ class SignedStore:
             self.warnings.append(self.key.warning or "no signing key; nothing is remembered")
             self.folder = None
             return
-        problem = _unsafe_folder(self.folder)
+        problem, note = private_folder(self.folder)
+        if note:
+            self.warnings.append(note)
         if problem:
             self.warnings.append(f"the cache folder {self.folder} {problem}; it is not used (give --cache a folder of your own)")
             self.folder = None
@@ -105,9 +109,10 @@ class SignedStore:
         # a temporary name of this process and call (clean_leftovers' .NAME.PID.tmp), renamed into place
         tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.{os.getpid()}.tmp")
         try:
-            path.parent.parent.mkdir(exist_ok=True, mode=0o700)
-            path.parent.mkdir(exist_ok=True, mode=0o700)
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o600)
+            path.parent.parent.mkdir(exist_ok=True, mode=PRIVATE_FOLDER)
+            path.parent.mkdir(exist_ok=True, mode=PRIVATE_FOLDER)
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), PRIVATE_FILE)
+            os.fchmod(fd, PRIVATE_FILE)
             with os.fdopen(fd, "wb") as handle:
                 handle.write(raw)
             os.replace(tmp, path)

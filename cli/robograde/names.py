@@ -23,7 +23,7 @@ import re
 import unicodedata
 
 from .errors import FormulaError
-from .safeexpr import _FUNCTIONS, Formula, Limits, parse_formula
+from .safeexpr import _FUNCTIONS, Formula, Limits, meaning, parse_formula
 from .spec import ProblemSpec
 
 __all__ = ["NameResolver", "ENTRY_LIMITS"]
@@ -85,6 +85,8 @@ class NameResolver:
         self._craig_memo: dict[str, Formula] = {}
         #: names resolved exactly (no case correction: nothing to report), each looked up once
         self._known: dict[str, str | Formula] = {}
+        #: the same names, as the parser's instructions (safeexpr.meaning), so it need not ask
+        self._meanings: dict[str, tuple] = {}
         self._lower = {}
         for name in self.symbols:
             self._lower.setdefault(name.lower(), []).append(name)
@@ -154,8 +156,13 @@ class NameResolver:
         if found is not None:
             if len(self._known) >= _MEMO_NAMES:
                 self._known.clear()
+                self._meanings.clear()
             if len(name) <= _MEMO_NAME_CHARS:
                 self._known[name] = found
+                try:
+                    self._meanings[name] = meaning(found, name)
+                except TypeError:  # the parser asks, and reports it
+                    pass
             return found
         plain = self._plain(name)
         candidates = self._lower.get(plain.lower(), [])
@@ -240,7 +247,7 @@ class NameResolver:
             hits: set = set()
             try:
                 memo = (parse_formula(text, resolve=lambda name: self(name, hits), limits=_LIMITS,
-                                      degrees=True, implicit=True), frozenset(hits))
+                                      degrees=True, implicit=True, meanings=self._meanings), frozenset(hits))
             except FormulaError as exc:
                 memo = (exc, frozenset(hits))
             if len(text) <= _MEMO_TEXT:
@@ -269,6 +276,7 @@ class NameResolver:
         self._memo.clear()
         self._memo_chars = 0
         self._known.clear()
+        self._meanings.clear()
 
     def lookup(self, name: str) -> str | Formula | None:
         """The exact meaning of ``name``, without case correction; None if unknown."""

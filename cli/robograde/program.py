@@ -189,8 +189,22 @@ class _Overflow(Exception):
     """A constant that folds beyond float range (the checked compilation reports it)."""
 
 
+#: The ufuncs whose float64 result is the IEEE operation Python's floats do (without numpy's
+#: error state, which costs more than the operation): ufunc -> the float operation.
+_PLAIN = {np.add: float.__add__, np.subtract: float.__sub__, np.multiply: float.__mul__,
+          np.divide: float.__truediv__}
+
+
 def _fold(func: Callable, *args: np.float64) -> np.float64:
     """A constant subexpression computed now, as :func:`_build_checked` computes it."""
+    plain = _PLAIN.get(func)
+    if plain is not None and len(args) == 2:
+        a, b = float(args[0]), float(args[1])
+        if b != 0.0 or plain is not float.__truediv__:
+            value = plain(a, b)
+            if math.isinf(value) and math.isfinite(a) and math.isfinite(b):
+                raise _Overflow  # numpy's overflow, which errstate(over="raise") raises
+            return np.float64(value)
     try:
         with np.errstate(over="raise", divide="ignore", invalid="ignore"):
             return func(*args)

@@ -27,6 +27,7 @@ is always the one the sympy evaluation gives.
 
 from __future__ import annotations
 
+import math
 from typing import Mapping, Sequence
 
 import mpmath.libmp as mp
@@ -44,8 +45,8 @@ DIGITS = 40
 _LOW = mp.dps_to_prec(DIGITS)
 _HIGH = _LOW + 64
 #: A fast outcome stands only when the quantity it depends on is farther from the threshold (or a
-#: pole, or a branch point) than this many times the difference of the two runs ...
-_SAFETY = 2.0**24
+#: pole, or a branch point) than this many times its error bound ...
+_SAFETY = 2.0**10
 #: ... plus this fraction of the magnitudes involved (covers rounding to doubles, 2**-53).
 _RELATIVE = 2.0**-40
 _RND = mp.round_nearest
@@ -116,9 +117,7 @@ def _compile(expr: sp.Basic) -> tuple:
         if node.is_Symbol:
             ins = ("sym", node, None)
             symbols.append(node)
-        elif node.is_Integer or node.is_Rational or node.is_Float:
-            ins = ("num", None, node)
-        elif node is sp.pi or node is sp.E:
+        elif node.is_Rational or node.is_Float or node is sp.pi or node is sp.E:
             ins = ("num", None, node)
         elif node.is_Add or node.is_Mul:
             ins = ("add" if node.is_Add else "mul", tuple(regs[a] for a in args), None)
@@ -139,7 +138,65 @@ def _compile(expr: sp.Basic) -> tuple:
     return tuple(code), tuple(dict.fromkeys(symbols)), regs[expr]
 
 
-def _number(x: sp.Basic, prec: int) -> tuple:
+def _compile_formula(formula, symbols: Mapping[str, sp.Symbol]) -> tuple:
+    """The straight-line program of a parsed answer (a :class:`robograde.safeexpr.Formula`),
+    read from its postfix instructions as :meth:`Formula.to_sympy` reads them (decimals exact;
+    the value of ``to_sympy(symbols)``, which sympy may have rearranged, is then evaluated
+    by a different but equal sequence of operations: the two runs' difference bounds both)."""
+    from .program import _FUNCTIONS
+    code: list = []
+    stack: list = []
+    leaves: list = []
+    missing = object()  # a name that is not a symbol of the problem: never given a value
+    for op, arg, _ in formula._code:
+        if op == "num":
+            p, q = (arg.mant * 10**arg.exp, 1) if arg.exp >= 0 else (arg.mant, 10**-arg.exp)
+            if arg.degrees:
+                code.append(("num", None, (p, q * 180)))
+                code.append(("num", None, "pi"))
+                code.append(("mul", (len(code) - 2, len(code) - 1), None))
+            else:
+                code.append(("num", None, (p, q)))
+        elif op == "const":
+            code.append(("num", None, arg))
+        elif op == "name":
+            symbol = symbols.get(arg, missing)
+            leaves.append(symbol)
+            code.append(("sym", symbol, None))
+        elif op == "neg":
+            code.append(("neg", stack.pop(), None))
+        elif op == "pow":
+            exponent, base = stack.pop(), stack.pop()
+            k = code[exponent]
+            if k[0] == "num" and type(k[2]) is tuple and k[2][1] == 1:
+                code.append(("powi", base, k[2][0]))
+            else:
+                code.append(("pow", (base, exponent), None))
+        elif op == "call":
+            func = _FUNCTIONS[arg][1]
+            if arg == "atan2":
+                x = stack.pop()
+                code.append(("atan2", (stack.pop(), x), None))
+            elif arg == "sqrt":
+                code.append(("sqrt", stack.pop(), None))
+            elif func in _UNARY:
+                code.append(("f", stack.pop(), func))
+            else:
+                raise _Unsupported(arg)
+        else:  # add, mul
+            count = len(arg) + 1
+            terms = tuple(stack[len(stack) - count:])
+            del stack[len(stack) - count:]
+            code.append(("addf" if op == "add" else "mulf", terms, arg))
+        stack.append(len(code) - 1)
+    return tuple(code), tuple(leaves), stack[0]
+
+
+def _number(x, prec: int) -> tuple:
+    if type(x) is tuple:  # p/q, from a formula's literal
+        return mp.from_rational(x[0], x[1], prec, _RND)
+    if x == "pi" or x == "E":
+        return mp.mpf_pi(prec, _RND) if x == "pi" else mp.mpf_e(prec, _RND)
     if x.is_Float:
         return x._mpf_
     if x.is_Integer:
@@ -149,81 +206,185 @@ def _number(x: sp.Basic, prec: int) -> tuple:
     return mp.mpf_pi(prec, _RND) if x is sp.pi else mp.mpf_e(prec, _RND)
 
 
-def _run(program: tuple, point: Mapping, prec: int, guards: list) -> tuple:
-    """The program's value at ``point`` (symbol -> mpf) with ``prec`` bits; the quantities that must
-    stay away from 0 are appended to ``guards``. Raises for anything that is not real and finite."""
+def _run(program: tuple, point: Mapping, prec: int, guards: list | None) -> tuple:
+    """The program's value at ``point`` (symbol -> mpf) with ``prec`` bits, and (when ``guards`` is a
+    list) a bound on how far an evaluation with that precision may be from the exact value, found
+    by running error analysis: every operation rounds by at most ``2**-prec`` relative (the inputs
+    too), and errors propagate by the derivatives. The quantities that must stay away from 0 (a
+    denominator, the argument of a log, ...) are appended to ``guards`` with their bounds. Raises
+    for anything that is not real and finite."""
     code, _, result = program
     regs: list = []
     put = regs.append
     add, mul, div = mp.mpf_add, mp.mpf_mul, mp.mpf_div
+    track = guards is not None
+    u = 2.0**-prec
+    errs: list = []
+    keep = errs.append
+    flt = mp.to_float
     for kind, arg, const in code:
         if kind == "sym":
-            put(point[arg])
-        elif kind == "num":
-            put(_number(const, prec))
-        elif kind == "add":
-            v = regs[arg[0]]
-            for j in arg[1:]:
-                v = add(v, regs[j], prec, _RND)
+            v = point[arg]
             put(v)
-        elif kind == "mul":
-            v = regs[arg[0]]
-            for j in arg[1:]:
-                v = mul(v, regs[j], prec, _RND)
+            if track:
+                keep(abs(flt(v)) * u)
+            continue
+        if kind == "num":
+            v = _number(const, prec)
             put(v)
-        elif kind == "powi":
+            if track:
+                keep(abs(flt(v)) * u)
+            continue
+        if kind in ("add", "addf"):
+            v = regs[arg[0]]
+            if kind == "add":
+                for j in arg[1:]:
+                    v = add(v, regs[j], prec, _RND)
+            else:
+                for j, minus in zip(arg[1:], const):
+                    v = (mp.mpf_sub if minus else add)(v, regs[j], prec, _RND)
+            put(v)
+            if track:
+                keep(sum(errs[j] for j in arg) + len(arg) * u * sum(abs(flt(regs[j])) for j in arg))
+            continue
+        if kind in ("mul", "mulf"):
+            v = regs[arg[0]]
+            e = errs[arg[0]] if track else 0.0
+            fv = abs(flt(v)) if track else 0.0
+            flags = const if kind == "mulf" else (False,) * (len(arg) - 1)
+            for j, inverse in zip(arg[1:], flags):
+                w = regs[j]
+                if inverse:
+                    v = div(v, w, prec, _RND)
+                else:
+                    v = mul(v, w, prec, _RND)
+                if track:
+                    fw, ew, before, fv = abs(flt(w)), errs[j], fv, abs(flt(v))
+                    if inverse:
+                        guards.append((fw, ew))
+                        e = (e + fv * ew) / (fw - ew) + u * fv if fw > ew else math.inf
+                    else:
+                        e = before * ew + fw * e + e * ew + u * fv
+            put(v)
+            if track:
+                keep(e)
+            continue
+        if kind == "neg":
+            put(mp.mpf_neg(regs[arg]))
+            if track:
+                keep(errs[arg])
+            continue
+        if kind == "sqrt":
             x = regs[arg]
-            if const < 0:
-                guards.append(x)
-            put(mp.mpf_pow_int(x, const, prec, _RND))
-        elif kind == "pow":
+            if mp.mpf_sign(x) < 0:
+                raise _Unsupported("the square root of a negative number")
+            v = mp.mpf_sqrt(x, prec, _RND)
+            put(v)
+            if track:
+                fx, ex = flt(x), errs[arg]
+                guards.append((fx, ex))
+                keep(ex / math.sqrt(fx) + u * abs(flt(v)) if fx > 0 else math.inf)
+            continue
+        if kind == "powi":
+            x = regs[arg]
+            v = mp.mpf_pow_int(x, const, prec, _RND)
+            put(v)
+            if track:
+                fx, ex, fv, n = abs(flt(x)), errs[arg], abs(flt(v)), abs(const)
+                if const < 0:
+                    guards.append((fx, ex))
+                if n == 0:
+                    keep(0.0)
+                elif fx == 0.0:
+                    keep(ex**n if const > 0 else math.inf)
+                else:
+                    rel = n * ex / fx
+                    keep(fv * 2 * rel + (2 * n.bit_length() + 2) * u * fv if rel < 0.5 else math.inf)
+            continue
+        if kind == "pow":
             x, y = regs[arg[0]], regs[arg[1]]
-            guards.append(x)  # a branch point (and a pole) at 0; negative bases are refused
             if mp.mpf_sign(x) <= 0:
                 raise _Unsupported("a power of a base that is not positive")
-            put(mp.mpf_pow(x, y, prec, _RND))
-        elif kind == "f":
+            v = mp.mpf_pow(x, y, prec, _RND)
+            put(v)
+            if track:
+                fx, ex, fy, ey, fv = flt(x), errs[arg[0]], abs(flt(y)), errs[arg[1]], abs(flt(v))
+                guards.append((fx, ex))
+                rel = (fy * ex / fx + abs(math.log(fx)) * ey) if fx > 0 else math.inf
+                keep(fv * 2 * rel + 4 * u * fv if rel < 0.5 else math.inf)
+            continue
+        if kind == "f":
             x = regs[arg]
             func, guard = _UNARY[const]
+            v = func(x, prec)
+            put(v)
+            if not track:
+                continue
+            fx, ex, fv = flt(x), errs[arg], abs(flt(v))
+            rnd = u * (fv + 1.0)
+            name = const.__name__
             if guard == "x":
-                guards.append(x)
+                guards.append((fx, ex))
             elif guard == "cos":
-                guards.append(mp.mpf_cos(x, prec, _RND))
+                guards.append((flt(mp.mpf_cos(x, prec, _RND)), ex + u))
             elif guard == "sin":
-                guards.append(mp.mpf_sin(x, prec, _RND))
+                guards.append((flt(mp.mpf_sin(x, prec, _RND)), ex + u))
             elif guard == "1-x2":
-                guards.append(mp.mpf_sub(mp.fone, mp.mpf_mul(x, x, prec, _RND), prec, _RND))
-            put(func(x, prec))
-        else:  # atan2(y, x): the branch cut along x < 0, y = 0, and the origin
-            y, x = regs[arg[0]], regs[arg[1]]
-            guards.append(y)
-            if mp.mpf_sign(x) <= 0:
-                guards.append(x)
-            put(mp.mpf_atan2(y, x, prec, _RND))
+                guards.append((1.0 - fx * fx, 2 * abs(fx) * ex + ex * ex + 4 * u))
+            if name in ("sin", "cos", "atan", "tanh", "Abs"):
+                e = ex + rnd
+            elif name == "sign":
+                e = 0.0
+            elif name in ("tan", "cot"):
+                e = 2 * ex * (1.0 + fv * fv) + rnd
+            elif name in ("sec", "csc"):
+                e = 2 * ex * fv * fv + rnd
+            elif name in ("asin", "acos"):
+                d = 1.0 - fx * fx
+                e = 2 * ex / math.sqrt(d) + rnd if d > 0 else math.inf
+            elif name in ("sinh", "cosh", "exp"):
+                e = 2 * ex * (fv + 1.0) + rnd if ex < 0.5 else math.inf
+            else:  # log
+                e = 2 * ex / abs(fx) + rnd if fx else math.inf
+            keep(e)
+            continue
+        # atan2(y, x): the branch cut along x < 0, y = 0, and the origin
+        y, x = regs[arg[0]], regs[arg[1]]
+        v = mp.mpf_atan2(y, x, prec, _RND)
+        put(v)
+        if track:
+            fy, fx, e = flt(y), flt(x), errs[arg[0]] + errs[arg[1]]
+            guards.append((math.hypot(fx, fy), e))
+            guards.append((fy, errs[arg[0]]))
+            if fx <= 0:
+                guards.append((fx, errs[arg[1]]))
+            r = math.hypot(fx, fy)
+            keep(2 * e / r + u * (abs(flt(v)) + 1.0) if r else math.inf)
     value = regs[result]
     if value in (mp.finf, mp.fninf, mp.fnan):
         raise _Unsupported("not finite")
-    return value
+    return value, (errs[result] if track else 0.0)
 
 
 def _fast(program: tuple, low: Mapping, high: Mapping) -> tuple[float, float] | None:
     """(the value as a double, a bound on the distance of a 40-digit evaluation from it); None
-    when the fast evaluation cannot say (a guard too close to 0, anything not real and finite)."""
-    g_low: list = []
-    g_high: list = []
+    when the fast evaluation cannot say (a guard too close to 0 for its bound, anything not
+    real and finite). The bound is :data:`_SAFETY` times the running error bound of the 40-digit
+    run plus the difference of the two runs."""
+    guards: list = []
     try:
-        v_low = _run(program, low, _LOW, g_low)
-        v_high = _run(program, high, _HIGH, g_high)
+        v_low, bound = _run(program, low, _LOW, guards)
+        v_high, _ = _run(program, high, _HIGH, None)
     except (_Unsupported, ArithmeticError, ValueError, KeyError, OverflowError):
         return None
-    for a, b in zip(g_low, g_high):
-        size = abs(mp.to_float(b))
-        if a in (mp.finf, mp.fninf, mp.fnan) or b in (mp.finf, mp.fninf, mp.fnan):
-            return None
-        if size <= _SAFETY * abs(mp.to_float(mp.mpf_sub(a, b, 53, _RND))) + 2.0**-100 * (1.0 + size):
+    for size, err in guards:
+        if not (abs(size) > _SAFETY * err) or size == 0.0:  # (also when either is nan)
             return None
     value = mp.to_float(v_high)
-    return value, _SAFETY * abs(mp.to_float(mp.mpf_sub(v_low, v_high, 53, _RND)))
+    spread = bound + abs(mp.to_float(mp.mpf_sub(v_low, v_high, 53, _RND)))
+    if not math.isfinite(spread) or not math.isfinite(value):
+        return None
+    return value, _SAFETY * spread
 
 
 #: The programs of reference entries (and of answers), by expression; bounded, emptied when full.
@@ -271,15 +432,26 @@ def agrees_precisely(
     reference_ops: int,
     rtol: float = 1e-12,
 ) -> bool | None:
-    """Whether ``answer`` and ``reference`` agree to ``rtol`` (relative to ``scale``) at the first
+    """Whether ``answer`` (a sympy expression, or a parsed Formula read as ``to_sympy(symbols)``)
+    and ``reference`` agree to ``rtol`` (relative to ``scale``) at the first
     MAX_POINTS of ``points`` (indices into the sample ``values``) when evaluated with 40 digits.
     False when they differ there; None when the expressions are too large to re-evaluate or
     cannot be evaluated at some point (no evidence either way)."""
     if not len(points) or answer_ops > MAX_ANSWER_OPS or reference_ops > MAX_REFERENCE_OPS:
         return None
-    names = {s.name for s in answer.free_symbols | reference.free_symbols}
+    if isinstance(answer, sp.Basic):
+        names = {s.name for s in answer.free_symbols | reference.free_symbols}
+        fast_a = _program(answer, False)
+        formula = None
+    else:  # a parsed answer: its sympy expression is built only if sympy has to decide
+        formula, answer = answer, None
+        names = set(formula.names) | {s.name for s in reference.free_symbols}
+        try:
+            fast_a = _compile_formula(formula, symbols)
+        except _Unsupported:
+            fast_a = None
     given = [n for n in names if n in symbols and n in values]
-    fast_a, fast_b = _program(answer, False), _program(reference, True)
+    fast_b = _program(reference, True)
     for i in list(points)[:MAX_POINTS]:
         floats = {n: float(values[n][i]) for n in given}
         outcome = None
@@ -290,6 +462,8 @@ def agrees_precisely(
             outcome = _decide(_fast(fast_a, low, high), _fast(fast_b, low, high), scale, rtol)
         if outcome is None:  # the fast evaluation cannot tell: as sympy evaluates it
             point = {symbols[n]: sp.Float(repr(x), DIGITS) for n, x in floats.items()}
+            if answer is None:
+                answer = formula.to_sympy(symbols)
             a, b = _value(answer, point), _value(reference, point)
             if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
                 return None  # cannot be evaluated there: no evidence either way

@@ -8,6 +8,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from pathlib import Path
 
 import sympy as sp
@@ -23,12 +24,13 @@ from .proofs import ProofStore
 from .serial import SerialError, dump_exprs, load_exprs
 from .signing import (
     _MAX_JSON_BYTES,
+    PRIVATE_FILE,
     SigningKey,
     Unreadable,
     _canonical,
-    _unsafe_folder,
     clean_leftovers,
     code_digest,
+    private_folder,
     read_regular,
     safe_name,
     signing_key,
@@ -41,6 +43,11 @@ __all__ = ["ReferenceCache"]
 
 class ReferenceCache:
     """Exact reference answers on disk, one JSON file per problem content and robograde code.
+
+    Entries are private files (0600) in a private folder (0700: a folder of the user's that
+    others can read is made so, with a note in ``warnings``), as they are answer keys. The cache
+    is bounded (:func:`trim`): at most :data:`MAX_PER_PROBLEM` entries per problem id and
+    :data:`MAX_ENTRIES` in all, the oldest removed first.
 
     An entry's name is a hash of robograde's code (:func:`code_digest`) and the problem file's
     content, and the entry is signed with the user's key (:func:`signing_key`, kept outside the
@@ -65,7 +72,9 @@ class ReferenceCache:
                 self.warnings.append(self.key.warning or "no signing key; the reference cache is not used")
                 self.folder = None
             else:
-                problem = _unsafe_folder(self.folder)
+                problem, note = private_folder(self.folder)
+                if note:
+                    self.warnings.append(note)
                 if problem:
                     self.warnings.append(f"the reference cache folder {self.folder} {problem}; it is not used "
                                          "(references are derived again; give --cache a folder of your own)")
@@ -128,9 +137,11 @@ class ReferenceCache:
                      "version": __version__, "format": FORMAT, "nodes": nodes, "answers": answers}
             entry["signature"] = self.key.sign(_canonical(entry))
             try:
-                write_atomic(path, json.dumps(entry, separators=(",", ":")))
+                write_atomic(path, json.dumps(entry, separators=(",", ":")), mode=PRIVATE_FILE)
             except OSError as exc:
                 self.warnings.append(f"could not write the reference cache entry {path}: {exc.strerror or exc}")
+            else:
+                trim(self.folder, safe_name(problem.id), path.name)
         return self._remembering(ProblemReference(problem, exact=exact)), False
 
     def _remembering(self, reference: ProblemReference) -> ProblemReference:
@@ -138,6 +149,53 @@ class ReferenceCache:
         if self.proofs is not None:
             remember_proofs(reference, self.proofs)
         return reference
+
+
+#: Reference entries kept per problem id (older versions of the problem or of robograde's code
+#: are never read again) and in the whole folder; beyond either, the oldest are removed.
+MAX_PER_PROBLEM = 8
+MAX_ENTRIES = 256
+
+#: The name of a reference entry: the problem id's safe name, '-', 32 hex digits of its key.
+_ENTRY = re.compile(r"^(?P<problem>.+)-[0-9a-f]{32}\.json$")
+
+
+def trim(folder: Path, problem: str, keep: str | None = None) -> list[str]:
+    """Remove reference entries of ``folder`` beyond the bounds; returns the names removed.
+
+    Entries of the problem whose safe name is ``problem`` beyond :data:`MAX_PER_PROBLEM`, then
+    any beyond :data:`MAX_ENTRIES`, go oldest first: by modification time, then by name, so the
+    choice is the same on every run. ``keep`` (the entry just written) is never removed. Only
+    regular files named like entries are touched (the proofs and checks subfolders are bounded
+    by :class:`~robograde.memo.SignedStore`); another process removing one first is harmless.
+    """
+    try:
+        found = []
+        for e in os.scandir(folder):
+            m = _ENTRY.match(e.name)
+            if m and e.is_file(follow_symlinks=False):
+                found.append((e.stat(follow_symlinks=False).st_mtime_ns, e.name, m.group("problem")))
+    except OSError:
+        return []
+    found.sort()
+    doomed = [name for name in _oldest([f for f in found if f[2] == problem], MAX_PER_PROBLEM, keep)]
+    rest = [f for f in found if f[1] not in doomed]
+    doomed += _oldest(rest, MAX_ENTRIES, keep)
+    removed = []
+    for name in doomed:
+        try:
+            os.unlink(folder / name)
+            removed.append(name)
+        except OSError:
+            pass
+    return removed
+
+
+def _oldest(entries: list, bound: int, keep: str | None) -> list[str]:
+    """The names of the oldest of ``entries`` (sorted oldest first) beyond ``bound``, never ``keep``."""
+    excess = len(entries) - bound
+    names = [name for _, name, _ in entries if name != keep]
+    return names[:max(excess, 0)]
 
 
 #: The layout of a cache entry: every answer's entries as roots of one shared :mod:`robograde.serial` node list.

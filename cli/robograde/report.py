@@ -339,47 +339,134 @@ def _paint(text: str, status: str, color: bool) -> str:
     return f"\x1b[{_COLOURS[status]}m{text}\x1b[0m" if color else text
 
 
-def result_text(result, *, color: bool = False) -> str:
-    """A friendly per-question report of a graded submission.
+def result_text(result, *, color: bool = False, width: int | None = None) -> str:
+    """A friendly per-question report of a graded submission, within ``width`` columns.
 
+    Every line is wrapped at ``width`` (default :func:`~robograde.textmatrix.terminal_width`: the
+    terminal's, or 100 when stdout is not a terminal), continued with a hanging indent. Expressions
+    in feedback are written as the answer key writes them, on one line (:func:`feedback_line`):
+    ``Expected: c₂⋅l₁⋅l₂⋅m₂ + l₂²⋅m₂.`` where the JSON report has ``l1*l2*m2*cos(theta2) + l2**2*m2``.
     Every string that can come from a submission (its file name, ``student:`` key, echoed
     answers and messages quoting them) is one line with its control characters shown
     escaped (:func:`~robograde.escape.printable`): only robograde's own colours reach a terminal.
     """
+    from .sentences import Sentence
+    from .solving import written_decimals
+    from .textmatrix import terminal_width
+
+    width = terminal_width() if width is None else width
     problem = result.problem
     esc = printable
-    head = f"{esc(problem.title or problem.id)} ({esc(problem.id)})"
-    lines = [head]
+    answers = {a.question_id: a for a in getattr(result, "answers", ())}
+    lines: list[str] = []
+    written: list[frozenset] = []  # the problem's written decimals, found once when a sentence needs them
+
+    def say(text: str, indent: str = "", hanging: str = "    ") -> None:
+        lines.extend(textwrap.wrap(text, width, initial_indent=indent, subsequent_indent=hanging,
+                                   break_on_hyphens=False) or [indent.rstrip()])
+
+    say(f"{esc(problem.title or problem.id)} ({esc(problem.id)})")
     if result.source:
-        lines.append(f"submission: {esc(result.source)}" + (f"  student: {esc(result.student)}" if result.student else ""))
+        who = [f"submission: {esc(result.source)}"] + ([f"student: {esc(result.student)}"] if result.student else [])
+        for text in ["  ".join(who)] if len("  ".join(who)) <= width else who:  # the id never split from its name
+            say(text)
     if getattr(result, "variant", None) is not None:
-        lines.append(f"variant of student {esc(result.variant.student)}: {esc(result.variant.label)}")
+        say(f"variant of student {esc(result.variant.student)}: {esc(result.variant.label)}")
     lines.append("")
     for r in result.results:
         v = r.verdict
-        mark = _paint(_MARKS[v.status], v.status, color)
+
+        def feedback(text: str, prefix: str = "", q=r.question, v=v) -> None:
+            if isinstance(text, Sentence) and not written:
+                written.append(written_decimals(problem))
+            line = feedback_line(problem, text, answers.get(q.id), v.expected_shape, written[0] if written else None)
+            say(prefix + esc(line), "    ", "      ")
+
+        mark = _MARKS[v.status]
         how = f" ({v.method})" if v.status == "correct" else ""
-        lines.append(f"{mark} {esc(r.question.id)}: {esc(describe(r.question))}: {v.status}{how}, {r.score:g}/{r.max_score:g}")
+        first = len(lines)
+        say(f"{mark} {esc(r.question.id)}: {esc(describe(r.question))}: {v.status}{how}, {r.score:g}/{r.max_score:g}")
+        lines[first] = _paint(mark, v.status, color) + lines[first][len(mark):]
         if r.explanation:
-            lines.append(f"    score: {esc(r.explanation)}")
+            say(f"score: {esc(r.explanation)}", "    ", "      ")
         if v.status != "correct":
             for text in v.feedback:
-                lines.append(f"    {esc(text)}")
+                feedback(text)
             for m in v.mistakes:
                 if m.code == "unreadable":  # each unreadable entry has its own line already
                     continue
                 if m.message not in v.feedback and not any(m.message in f for f in v.feedback):
-                    lines.append(f"    [{m.code}] {esc(m.message)}")
+                    feedback(m.message, f"[{m.code}] ")
         else:
             for text in v.feedback:
                 if text != "Correct.":
-                    lines.append(f"    note: {esc(text)}")
+                    feedback(text, "note: ")
             for m in v.mistakes:
-                lines.append(f"    note [{m.code}] {esc(m.message)}")
+                feedback(m.message, f"note [{m.code}] ")
     for note in result.notes:
-        lines.append(f"note: {esc(note)}")
-    lines += ["", f"score: {result.score:g} / {result.max_score:g}"]
+        say(f"note: {esc(note)}")
+    lines += [""]
+    say(f"score: {result.score:g} / {result.max_score:g}")
     return "\n".join(lines) + "\n"
+
+
+#: A student's entry with more operations than this is echoed as its plain reading, not rewritten.
+MAX_READABLE_OPS = 1500
+
+
+def feedback_line(problem: ProblemSpec, text: str, answer=None, shape=None, written: frozenset | None = None) -> str:
+    """One feedback sentence for people: a :class:`~robograde.sentences.Sentence` with its names and
+    expressions written as the key writes them, on one line (Craig's c₁₂, θ̇₁, l₂², see
+    :func:`~robograde.readable.one_line`; ``written``: the problem's written decimals,
+    :func:`~robograde.solving.written_decimals`, found when not given); an entry read with implicit
+    products (``answer``: the question's parsed answer, graded at ``shape``) as its formula reads in
+    that form; any other text as it is."""
+    from .readable import one_line
+    from .sentences import EntryAsRead, Sentence
+    from .solving import written_decimals
+
+    if not isinstance(text, Sentence):
+        return text
+    symbols = problem.robot.symbols()
+    written = written_decimals(problem) if written is None else written
+
+    def show(part) -> str:
+        if isinstance(part, EntryAsRead):
+            formula = _entry_formula(answer, shape, part.index)
+            if formula is None or formula.op_count > MAX_READABLE_OPS:
+                return part.text
+            try:
+                return one_line(display_form(problem, formula.to_sympy(symbols, exact=False)), keep_groups=True)
+            except (MemoryError, RecursionError):
+                raise
+            except Exception:  # noqa: BLE001 -- an echo that cannot be rewritten is shown as read, never dropped
+                return part.text
+        if isinstance(part, sp.Symbol):
+            part = symbols.get(part.name, part)
+        if isinstance(part, sp.Basic):
+            return one_line(display_form(problem, decimals(part, written)), keep_groups=True)
+        return str(part)
+
+    return text.readable(show)
+
+
+def _entry_formula(answer, shape, index):
+    """The parsed formula of one entry of ``answer`` as it was graded at ``shape`` (a row given for
+    a column read as the column), or None."""
+    from .safeexpr import Formula
+
+    rows = getattr(answer, "rows", None)
+    if rows is None or shape is None:
+        return None
+    got = (len(rows), len(rows[0]) if rows else 0)
+    r, c = index
+    if got == shape:
+        cell = rows[r][c]
+    elif got == shape[::-1] and 1 in shape:
+        cell = rows[c][r]
+    else:
+        return None
+    return cell if isinstance(cell, Formula) else None
 
 
 def result_data(result) -> dict:

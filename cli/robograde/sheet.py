@@ -35,7 +35,7 @@ import re
 import unicodedata
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence
 from urllib.parse import quote
 
 import sympy as sp
@@ -46,6 +46,9 @@ from .errors import OutputError
 from .escape import code_span, markdown, printable
 from .report import decimals, describe, entry_text
 from .spec import ProblemSpec
+
+if TYPE_CHECKING:
+    from .variants import Variant
 
 __all__ = ["SHEET_FORMATS", "Sheet", "make_sheet", "render_sheet", "sheet_blocks", "latex_text", "markdown_text"]
 
@@ -170,13 +173,18 @@ def _inertia(matrix: sp.ImmutableMatrix):
     return (Math(sp.Matrix(matrix)),)
 
 
-def sheet_blocks(problem: ProblemSpec, values: DrawingValues) -> list:
-    """The sheet's content as format-neutral blocks."""
+def sheet_blocks(problem: ProblemSpec, values: DrawingValues, version: Variant | None = None) -> list:
+    """The sheet's content as format-neutral blocks (``version``: whose version of a varied problem it is)."""
     robot = problem.robot
     n = robot.dof
     modified = robot.convention == "modified"
     blocks: list = [Heading(1, _pieces([problem.title or problem.id]))]
     blocks.append(Para(_pieces(["Problem ", Code(problem.id), "."])))
+    if version is not None and version.values:
+        shown = []
+        for k, (name, text) in enumerate(version.shown):
+            shown += [", " if k else "", Math(sp.Eq(sp.Symbol(name), _shown(text)))]
+        blocks.append(Para(_pieces([f"The version of student {version.student}: ", *shown, "."])))
     for paragraph in re.split(r"\n\s*\n", problem.description.strip()):
         if paragraph.strip():
             blocks.append(Para(_pieces([" ".join(line.strip() for line in paragraph.splitlines())])))
@@ -557,9 +565,11 @@ class _Latex:
         return "\n".join(preamble + body + ["\\end{document}"]) + "\n"
 
 
-def render_sheet(problem: ProblemSpec, fmt: str, values: DrawingValues, picture: str) -> str:
-    """The sheet in ``fmt`` (md, html, latex); ``picture`` is the picture's file name (md, latex) or its data URI (html)."""
-    blocks = sheet_blocks(problem, values)
+def render_sheet(problem: ProblemSpec, fmt: str, values: DrawingValues, picture: str, version: Variant | None = None) -> str:
+    """The sheet in ``fmt`` (md, html, latex); ``picture`` is the picture's file name (md, latex) or its data URI (html).
+
+    ``version``: the student's version of a varied problem ``problem`` is (its values are listed)."""
+    blocks = sheet_blocks(problem, values, version)
     if fmt == "md":
         return _Markdown().render(blocks, picture)
     if fmt == "html":
@@ -598,9 +608,13 @@ def _write_text(path: Path, text: str) -> None:
 
 
 def make_sheet(
-    problem: ProblemSpec, fmt: str | None = None, pose: Iterable[str] = (), output: str | os.PathLike | None = None
+    problem: ProblemSpec, fmt: str | None = None, pose: Iterable[str] = (), output: str | os.PathLike | None = None,
+    *, version: Variant | None = None,
 ) -> Sheet:
     """``robograde sheet``: render ``problem`` in ``fmt`` with the arm drawn at ``pose`` (``NAME=VALUE`` items).
+
+    ``version`` (:func:`robograde.variants.variant`): a student's version of ``problem``; the sheet
+    is then that version's, with the student's values of the varied parameters (and says whose).
 
     ``fmt`` defaults to the one ``output``'s extension names (.md, .html, .tex), else md.
     With ``output`` the sheet (and, for md and latex, its picture beside it) is written there;
@@ -610,10 +624,12 @@ def make_sheet(
     fmt = fmt or (_BY_SUFFIX.get(out.suffix.lower(), "md") if out is not None else "md")
     if fmt not in SHEET_FORMATS:
         raise OutputError(f"unknown sheet format {fmt!r}; use one of {', '.join(SHEET_FORMATS)}")
+    if version is not None:
+        problem = version.problem
     values = drawing_values(problem, pose)
     if fmt == "html":
         uri = "data:image/png;base64," + base64.b64encode(drawing_bytes(problem, values, "png")).decode("ascii")
-        text = render_sheet(problem, fmt, values, uri)
+        text = render_sheet(problem, fmt, values, uri, version)
         if out is None:
             return Sheet(text)
         _write_text(out, text)
@@ -628,6 +644,6 @@ def make_sheet(
     except OSError as exc:
         raise OutputError(f"{picture.parent}: cannot create the folder: {exc.strerror or exc}") from None
     save_drawing(problem, values, picture)
-    text = render_sheet(problem, fmt, values, picture.name)
+    text = render_sheet(problem, fmt, values, picture.name, version)
     _write_text(out, text)
     return Sheet(text, (out, picture))

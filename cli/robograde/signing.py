@@ -34,19 +34,50 @@ _MAX_JSON_BYTES = 64 * 1024 * 1024
 KEY_ENV = "ROBOGRADE_CACHE_KEY_FILE"
 
 
-def write_atomic(path: Path, text: str, durable: bool = False) -> None:
+def write_atomic(path: Path, text: str, durable: bool = False, mode: int | None = None) -> None:
     """Write ``text`` to ``path`` so that readers see the old file or the new one, never half.
 
     ``durable`` also flushes it to disk before the rename (for records a re-run relies on).
+    ``mode`` (e.g. :data:`PRIVATE_FILE`) is the file's permission bits whatever the umask: the
+    temporary file is created with them (exclusively, never through a link), so the content is
+    never readable with wider permissions, not even for a moment.
     """
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8", newline="") as handle:
-        handle.write(text)
-        if durable:
-            handle.flush()
-            os.fsync(handle.fileno())
-    os.replace(tmp, path)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0)
+    if mode is not None:
+        try:
+            os.unlink(tmp)  # left by a killed run of a process with this pid
+        except FileNotFoundError:
+            pass
+        flags |= os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+    fd = os.open(tmp, flags, 0o666 if mode is None else mode)
+    try:
+        if mode is not None:
+            os.fchmod(fd, mode)  # the umask may have cleared bits of mode; set exactly these
+    except BaseException:
+        os.close(fd)
+        raise
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+            if durable:
+                handle.flush()
+                os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+#: The permission bits of every file robograde keeps for itself in a cache folder (answer keys,
+#: remembered checks, proofs): readable and writable by the user only.
+PRIVATE_FILE = 0o600
+#: The permission bits of a cache folder (and its subfolders): the user's only.
+PRIVATE_FOLDER = 0o700
 
 
 _LEFTOVER = re.compile(r"^\..+\.(\d+)\.tmp$")
@@ -144,12 +175,35 @@ def _b(text: str) -> bytes:
 # --------------------------------------------------------------------------- robograde's code and the signing key
 
 
+#: The libraries whose versions a remembered result depends on: they derive, simplify and
+#: compare the answers (sympy, symengine, mpmath) and evaluate them numerically (numpy).
+DEPENDENCIES = ("sympy", "symengine", "numpy", "mpmath")
+
+
+def dependency_versions() -> tuple[tuple[str, str], ...]:
+    """(name, installed version) of each of :data:`DEPENDENCIES` ("absent" when not installed),
+    read from the installed packages' metadata: none of them is imported."""
+    import importlib.metadata
+
+    versions = []
+    for name in DEPENDENCIES:
+        try:
+            versions.append((name, str(importlib.metadata.version(name))))
+        except importlib.metadata.PackageNotFoundError:
+            versions.append((name, "absent"))
+    return tuple(versions)
+
+
 @lru_cache(maxsize=1)
 def code_digest() -> str:
-    """sha256 of robograde's own source files (computed once per process): records and cached
-    references are only reused by the very code that made them."""
+    """sha256 of robograde's own source files and of the versions of the libraries it computes
+    with (:func:`dependency_versions`), computed once per process: records, cached references,
+    remembered checks and proofs are only reused by the very code that made them, running on
+    the same sympy, symengine, numpy and mpmath."""
     package = Path(__file__).resolve().parent
     h = hashlib.sha256(f"robograde {__version__}".encode())
+    for name, version in dependency_versions():
+        h.update(b"\x00" + _b(f"{name}=={version}") + b"\x00")
     for f in sorted(package.rglob("*.py")):
         h.update(b"\x00" + _b(f.relative_to(package).as_posix()) + b"\x00")
         try:
@@ -268,17 +322,41 @@ def safe_name(student: str) -> str:
     return safe
 
 
-def _unsafe_folder(folder: Path) -> str | None:
-    """Why a folder must not hold the reference cache (created 0700 when missing), or None."""
+def private_folder(folder: Path) -> tuple[str | None, str | None]:
+    """(problem, note) for a folder that is to hold cached answer keys or remembered results.
+
+    ``problem`` says why the folder must not be used (None when it may be): it cannot be made or
+    used, is not a folder, is not owned by this user, or can be written by others (they may have
+    put folders of their own in it). A missing folder is created :data:`PRIVATE_FOLDER` (0700); a
+    folder of this user's that other users can read or enter but not write (e.g. one made 0755 by
+    ``mkdir``) is tightened to 0700, and ``note`` says so (None when nothing was changed).
+    """
     try:
-        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        folder.mkdir(parents=True, exist_ok=True, mode=PRIVATE_FOLDER)
         info = os.stat(folder)
     except OSError as exc:
-        return f"cannot be created or used ({exc.strerror or exc})"
+        return f"cannot be created or used ({exc.strerror or exc})", None
     if not stat.S_ISDIR(info.st_mode):
-        return "is not a folder"
+        return "is not a folder", None
     if hasattr(os, "geteuid") and info.st_uid != os.geteuid():
-        return "is not owned by you"
-    if info.st_mode & 0o022:
-        return f"can be written by other users (mode {stat.filemode(info.st_mode)}; run chmod go-w on it)"
-    return None
+        return "is not owned by you", None
+    if info.st_mode & 0o022:  # others may have put folders of their own in it: not made private, refused
+        return f"can be written by other users (mode {stat.filemode(info.st_mode)}; run chmod go-w on it)", None
+    if not info.st_mode & 0o077:
+        return None, None
+    before = stat.filemode(info.st_mode)
+    try:
+        os.chmod(folder, stat.S_IMODE(info.st_mode) & ~0o077)
+        info = os.stat(folder)
+    except OSError as exc:
+        return (f"can be read or written by other users (mode {before}) and could not be made private "
+                f"({exc.strerror or exc}; run chmod 700 on it)"), None
+    if info.st_mode & 0o077:
+        return f"can be read or written by other users (mode {stat.filemode(info.st_mode)}; run chmod 700 on it)", None
+    return None, (f"the cache folder {folder} could be read by other users (mode {before}); it now is yours "
+                  f"only (mode {stat.filemode(info.st_mode)}), as it holds answer keys")
+
+
+def _unsafe_folder(folder: Path) -> str | None:
+    """Why a folder must not hold the reference cache, or None (:func:`private_folder`, its note dropped)."""
+    return private_folder(folder)[0]

@@ -2,9 +2,11 @@
 
 :func:`render_answer` prints a matrix as sympy's 2-D picture when it fits the
 width; otherwise one entry per block (``M[1,2] = M[2,1] = ...`` for a
-symmetric matrix), each entry broken at its top-level + and − into lines that
-fit, a long factor of a term (``θ̈₁⋅(...)``) broken the same way inside plain
-parentheses. Nothing here changes an expression: only where lines end.
+symmetric matrix), each entry broken only between whole terms into lines that fit
+(:func:`robograde.linebreak.break_sum`: a term too wide for a line of its own is
+broken at its own factors, ``θ̈₁⋅(...)`` inside plain parentheses), each line
+one 2-D picture of its own, so no bracket, fraction or power is ever cut.
+Nothing here changes an expression: only where lines end.
 :func:`terminal_width` is the width to use: ``COLUMNS``, else the terminal's
 width, else 100 when the output is not a terminal.
 """
@@ -14,10 +16,13 @@ from __future__ import annotations
 import os
 import shutil
 import sys
+import unicodedata
 
 import sympy as sp
 from sympy.printing.pretty.pretty import PrettyPrinter
 from sympy.printing.pretty.stringpict import prettyForm, stringPict
+
+from .linebreak import Measure, Row, break_sum
 
 __all__ = ["DEFAULT_WIDTH", "MIN_WIDTH", "render_answer", "render_entry", "terminal_width"]
 
@@ -60,29 +65,9 @@ def _join(*pics) -> prettyForm:
     return prettyForm(*stringPict.next(*[prettyForm(p) if isinstance(p, str) else p for p in pics]))
 
 
-def _terms(expr: sp.Expr) -> list[sp.Expr]:
-    """The terms of a sum in the order sympy prints them."""
-    return list(expr.as_ordered_terms()) if expr.is_Add else [expr]
-
-
-def _signed(term: sp.Expr) -> tuple[str, sp.Expr]:
-    return ("-", -term) if term.could_extract_minus_sign() else ("+", term)
-
-
-def _split_factor(term: sp.Expr):
-    """term = outer * (inner sum): the widest sum among its factors (a numerator over its denominator), or None."""
-    if not term.is_Mul:
-        return None
-    num, den = sp.fraction(term)
-    factors = list(sp.Mul.make_args(num))
-    sums = [f for f in factors if f.is_Add]
-    if not sums:
-        return None
-    inner = max(sums, key=lambda f: len(str(f)))
-    rest = list(factors)
-    rest.remove(inner)
-    outer = sp.Mul(*rest) / den
-    return outer, inner
+def columns(line: str) -> int:
+    """A line's width on a terminal: combining marks (the dot of θ̇) take no column."""
+    return sum(1 for ch in line if not unicodedata.combining(ch))
 
 
 def _outer(outer: sp.Expr) -> list:
@@ -102,73 +87,68 @@ def _used(parts: list) -> int:
     return sum(len(p) if isinstance(p, str) else p.width() for p in parts)
 
 
-def _pack(expr: sp.Expr, first: str, width: int, cont: str, depth: int = 0) -> list[list]:
-    """Lines of ``expr`` after ``first`` within ``width``; each line a list of strings and pictures to join.
+def _op(sign: str, lead: bool, row_start: bool) -> str:
+    if sign == "⋅":
+        return "⋅"
+    if lead:
+        return "-" if sign == "-" else ""
+    return f"{sign} " if row_start else f" {sign} "
 
-    Continuation lines start with ``cont`` and an operator. A term too wide for a line of its own
-    has its widest sum broken the same way inside plain parentheses, aligned under its opening.
-    """
-    lines: list[list] = []
-    current: list = [first]
-    for k, term in enumerate(_terms(expr)):
-        sign, body = _signed(term)
-        prefix = ("-" if sign == "-" else "") if k == 0 else f" {sign} "
-        pic = _pic(body)
-        if _used(current) + len(prefix) + pic.width() <= width:
-            current += [prefix, pic]
-            continue
-        if k > 0 and len(current) > 1:  # the term goes on a line of its own
-            lines.append(current)
-            current, prefix = [cont], f"{sign} "
-            if _used(current) + len(prefix) + pic.width() <= width:
-                current += [prefix, pic]
-                continue
-        split = _split_factor(body) if depth < 3 else None
-        if split is None:
-            current += [prefix, pic]  # nothing to break at: render_entry cuts what is left
-            continue
-        outer, inner = split
-        opening = [prefix, *_outer(outer), "("]
-        column = _used(current) + _used(opening)
-        inner_cont = " " * column if column <= width - 30 else _CONTINUE + "  " * (depth + 1)
-        sub = _pack(inner, " " * column, width - 1, inner_cont, depth + 1)
-        sub[0] = current + opening + sub[0][1:]
-        sub[-1] = sub[-1] + [")"]
-        lines += sub[:-1]
-        current = sub[-1]
-    lines.append(current)
-    return lines
+
+def _factor_pic(f: sp.Expr) -> prettyForm:
+    pic = _pic(f)
+    return prettyForm(*pic.parens()) if f.is_Add else pic
+
+
+def _one_line(f: sp.Expr) -> str:
+    """A factor in one-line form (no 2-D box to cut): sympy's plain text."""
+    return sp.sstr(f)
+
+
+def _measure(width: int) -> Measure:
+    base = len(_INDENT + _CONTINUE)
+
+    def hang(depth: int, column):
+        if column is None:
+            return base
+        return column if column <= width - 30 else base + 2 * depth
+
+    def open_width(outer: sp.Expr) -> int:
+        return _used(_outer(outer)) + 1
+
+    return Measure(term=lambda e: _factor_pic(e).width(), op=lambda s, l, r: len(_op(s, l, r)),
+                   open=open_width, close=1, hang=hang)
+
+
+def _row_parts(row: Row, row_start: bool) -> list:
+    parts: list = []
+    for k, p in enumerate(row.pieces):
+        first = row_start and k == 0
+        if p.kind == "close":
+            parts.append(")")
+        elif p.kind == "open":
+            parts += [_op(p.sign, p.lead, first), *_outer(p.expr), "("]
+        elif p.kind == "flat":
+            parts += [_op(p.sign, p.lead, first), _one_line(p.expr)]
+        else:
+            parts += [_op(p.sign, p.lead, first), _factor_pic(p.expr) if p.kind == "factor" else _pic(p.expr)]
+    return [q for q in parts if not (isinstance(q, str) and q == "")]
 
 
 def render_entry(expr: sp.Expr, label: str, width: int) -> list[str]:
-    """``label = expr`` within ``width`` columns, broken at top-level + and − where needed."""
+    """``label = expr`` within ``width`` columns, broken only between whole terms (see :mod:`robograde.linebreak`).
+
+    Each row is one 2-D picture of its own; a box (a bracket, a fraction, a power) is never cut.
+    """
     head = f"{_INDENT}{label} = "
     pic = _join(head, _pic(expr))
     if pic.width() <= width:
         return _lines(pic)
     out: list[str] = []
-    for parts in _pack(expr, head, width, _INDENT + _CONTINUE):
-        picture = _join(*[p for p in parts if not (isinstance(p, str) and p == "")])
-        rendered = _lines(picture)
-        if max(map(len, rendered), default=0) > width:
-            rendered = _hard_wrap(rendered, width)
-        out += rendered
+    for i, row in enumerate(break_sum(expr, _measure(width), width, first=len(head))):
+        lead = head if i == 0 else " " * int(row.start)
+        out += _lines(_join(lead, *_row_parts(row, i > 0)) if row.pieces else _join(lead))
     return out
-
-
-def _hard_wrap(lines: list[str], width: int) -> list[str]:
-    """A picture still too wide (one indivisible factor), cut into column bands of ``width``."""
-    span = max(map(len, lines))
-    out: list[str] = []
-    band = width - len(_CONTINUE) - 1
-    start = 0
-    while start < span:
-        stop = start + (width - 1 if start == 0 else band)
-        for line in lines:
-            piece = line[start:stop]
-            out.append((piece if start == 0 else _CONTINUE + piece).rstrip() + ("↩" if stop < span and piece.strip() else ""))
-        start = stop
-    return [line for line in out if line.strip()] or [""]
 
 
 def render_answer(matrix: sp.MatrixBase, labels, width: int, symmetric: bool = False) -> list[str]:
