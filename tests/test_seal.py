@@ -431,6 +431,20 @@ def test_pack_given_to_a_command_that_needs_the_problem_file_is_one_line(packs, 
     assert not (tmp_path / "out").exists() and not (tmp_path / "autograder.zip").exists()
 
 
+
+def test_a_pack_in_a_folder_of_problems_is_named_never_skipped(packs, tmp_path):
+    """`grade FOLDER` reads the folder's problem files; a sealed pack left among them is the same one
+    line as a pack given by name (exit 2), not silently passed over."""
+    _, _, path = packs("seed-q2-pr")
+    folder = tmp_path / "problems"
+    folder.mkdir()
+    (folder / "seed-q1-one-link.yaml").write_bytes((PROBLEMS / "seed-q1-one-link.yaml").read_bytes())
+    pack = folder / "hw4.rgpack"
+    pack.write_bytes(path.read_bytes())
+    result = run("grade", folder, "--submissions", SOLUTIONS / "seed-q1-one-link", "-o", tmp_path / "out")
+    assert result.exit_code == 2, result.output
+    assert result.output.strip().splitlines() == [f"Error: {ONE_LINE_PACK.format(path=pack, command='grade')}"], result.output
+
 def _edited(doc: dict, tmp_path: Path, name: str, edit, raw: dict | None = None) -> Path:
     """``doc`` changed by ``edit`` and given a consistent sha256 (anyone can recompute it); ``raw``:
     placeholder strings written as these JSON tokens (1e400, NaN), the sha256 of the parsed result."""

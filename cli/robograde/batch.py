@@ -113,6 +113,7 @@ __all__ = [
 ]
 
 PROBLEM_SUFFIXES = (".yaml", ".yml")
+PACK_SUFFIXES = (".rgpack", ".rgpack.gz")
 MANIFEST = "students.json"
 
 #: The largest submission file read (a larger one is that file's error; the rest is graded).
@@ -191,7 +192,8 @@ def load_problems(paths: Iterable[str | os.PathLike]) -> dict[str, ProblemSpec]:
     files: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            files += sorted(f for f in p.iterdir() if f.suffix in PROBLEM_SUFFIXES)
+            # a sealed pack in a problems folder is named (one line, exit 2), never skipped silently
+            files += sorted(f for f in p.iterdir() if f.suffix in PROBLEM_SUFFIXES or f.name.endswith(PACK_SUFFIXES))
         else:
             files.append(p)
     if not files:
