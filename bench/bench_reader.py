@@ -23,10 +23,11 @@ import os
 import random
 import subprocess
 import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
+
+from bench_check import _extract  # the baseline revision's package, from git
 
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE = os.environ.get("BENCH_READER_BASELINE", "382265a")
@@ -172,19 +173,6 @@ def _tokenize_rate(tokenize, limits, texts: list[str], repeat: int) -> float:
             tokenize(t, limits, True)
         best = min(best, time.process_time() - start)
     return len(texts) / best
-
-
-def _extract(rev: str, into: Path) -> Path | None:
-    try:
-        data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "cli"], capture_output=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError) as exc:
-        print(f"  (no baseline: cannot extract {rev}: {exc})")
-        return None
-    archive = into / "base.tar"
-    archive.write_bytes(data)
-    with tarfile.open(archive) as tar:
-        tar.extractall(into, filter="data")
-    return into / "cli"
 
 
 def _child_throughput(pythonpath: Path, n: int, wrong: float) -> dict:

@@ -84,6 +84,8 @@ import mpmath
 import sympy as sp
 from sympy.core.sorting import default_sort_key
 
+from .exprs import as_expr
+
 __all__ = ["DECIMAL_RULE", "DEFAULT_WORK_LIMIT", "Decision", "WorkBudget", "decide"]
 
 #: The rule for decimals in answers (the module docstring's paragraph, for the documentation).
@@ -1496,7 +1498,7 @@ def _trig_atoms(expr: sp.Expr) -> list:
 
 
 def _prepare(expr, positive: frozenset) -> sp.Expr:
-    expr = sp.sympify(expr, strict=True)  # sympy objects and numbers only, never text
+    expr = as_expr(expr)
     if positive:
         expr = expr.xreplace({s: sp.Symbol(s.name, positive=True) for s in expr.free_symbols
                               if s.name in positive and not s.is_positive})

@@ -42,6 +42,7 @@ import sympy as sp
 from .engine.chain import body_poses, frame_pose, tool_point
 from .errors import FormulaError, OutputError, SpecError
 from .escape import printable
+from .exprs import as_expr
 from .safeexpr import parse_formula
 from .spec import ProblemSpec, nearest
 
@@ -122,7 +123,7 @@ def _geometry_symbols(problem: ProblemSpec) -> tuple[list[str], set[str]]:
     lengths: set[str] = set()
 
     def collect(expr, is_length: bool) -> None:
-        for s in sorted(sp.sympify(expr, strict=True).free_symbols - joint_qs, key=lambda s: s.name):
+        for s in sorted(as_expr(expr).free_symbols - joint_qs, key=lambda s: s.name):
             if s.name not in order:
                 order.append(s.name)
             if is_length:
@@ -249,7 +250,7 @@ class ArmGeometry:
 def _numbers(exprs: Sequence, subs: dict, what: str, source: str | None = None) -> Point:
     out = []
     for e in exprs:
-        value = sp.sympify(e, strict=True).xreplace(subs)
+        value = as_expr(e).xreplace(subs)
         if value.free_symbols:
             names = ", ".join(sorted(s.name for s in value.free_symbols))
             raise SpecError.at(source, ("--pose",), f"{what} still depends on {names}; give a value with --pose")

@@ -27,6 +27,7 @@ from .errors import EngineError, ResourceLimitError
 from .limits import SAFETY_NET_SECONDS, expanded_terms, time_budget
 from .parse import NameResolver
 from .spec import ProblemSpec, Question, Robot
+from .exprs import as_expr
 
 __all__ = ["REFERENCE_BUDGET", "SAMPLES", "ProblemReference", "QuestionReference"]
 
@@ -417,7 +418,7 @@ class QuestionReference:
                                 to_cartesian = to_cartesian or _inverse_transpose(pr, q, pose)
                                 column = _mapped(to_cartesian, column)
                         bases[basis] = column
-                    parts.append((_coefficient(pr, sp.sympify(coefficient).xreplace(pose)), bases[basis]))
+                    parts.append((_coefficient(pr, as_expr(coefficient).xreplace(pose)), bases[basis]))
             except (ZeroDivisionError, ValueError):  # a variant undefined here; a fired safety net propagates
                 continue
             out.append((code, detail, _combination(parts, self.shape)))

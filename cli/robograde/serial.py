@@ -22,6 +22,8 @@ from typing import Iterable, Mapping, Sequence
 
 import sympy as sp
 
+from .exprs import as_expr
+
 __all__ = ["FUNCTIONS", "SerialError", "dump_exprs", "load_exprs"]
 
 #: The functions the serial form knows, by the name written.
@@ -64,7 +66,7 @@ def dump_exprs(exprs: Iterable[sp.Basic], symbols: Mapping[str, sp.Symbol]) -> t
             nodes.append(_node(e, index, symbols))
         return index[root]
 
-    roots = [visit(sp.sympify(e)) for e in exprs]
+    roots = [visit(as_expr(e)) for e in exprs]
     return nodes, roots
 
 

@@ -44,6 +44,7 @@ from .draw import DrawingValues, drawing_bytes, drawing_values, joint_value_text
 from .engine import expected_shape
 from .errors import OutputError
 from .escape import code_span, markdown, printable
+from .exprs import as_expr
 from .report import decimals, describe, entry_text
 from .spec import ProblemSpec
 
@@ -310,7 +311,7 @@ def sheet_blocks(problem: ProblemSpec, values: DrawingValues, version: Variant |
 
 def _split_angle(expr: sp.Basic) -> tuple[sp.Basic, sp.Basic | None]:
     """expr -> (the part with symbols, its constant offset in degrees, or None when not a multiple of pi)."""
-    expr = sp.sympify(expr, strict=True)  # sympy objects and numbers only, never text
+    expr = as_expr(expr)
     const = sp.Add(*(t for t in sp.Add.make_args(expr) if t.is_number))
     rest = sp.expand(expr - const) if const != 0 else expr
     if const == 0:

@@ -52,7 +52,7 @@ import sympy as sp
 from ..errors import EngineError
 from ..spec import Robot
 from .chain import ZERO
-from .newton_euler import Program, newton_euler_tau
+from .newton_euler import Interner, Program, newton_euler_tau
 from .numeric import MissingValues
 
 __all__ = ["BACKENDS", "Kernel", "BoundKernel", "compile_kernel", "dynamics_kernel", "default_backend", "tau_program", "mvg_program"]
@@ -60,34 +60,9 @@ __all__ = ["BACKENDS", "Kernel", "BoundKernel", "compile_kernel", "dynamics_kern
 BACKENDS = ("llvm", "numpy")
 
 
-class _Names:
-    """Names every non-trivial vector component of the recursion once, reusing names for repeats.
-
-    The names are ``%0``, ``%1``, ...: no problem can call a symbol so, which keeps them apart
-    from a joint variable or parameter called ``x1`` (the engine's own program uses x0, x1, ...).
-    """
-
-    def __init__(self):
-        self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
-        self.names: dict[sp.Expr, sp.Symbol] = {}
-
-    def one(self, e: sp.Expr) -> sp.Expr:
-        if e.is_Atom or (e.is_Mul and len(e.args) == 2 and e.args[0].is_Number and e.args[1].is_Atom):
-            return e
-        name = self.names.get(e)
-        if name is None:
-            name = sp.Symbol(f"%{len(self.assignments)}", real=True)
-            self.assignments.append((name, e))
-            self.names[e] = name
-        return name
-
-    def __call__(self, v: tuple) -> tuple:
-        return tuple(self.one(e) for e in v)
-
-
 def tau_program(robot: Robot) -> Program:
     """tau(q, qd, qdd) of ``robot`` (gravity included) as one compact Program with N outputs."""
-    names = _Names()
+    names = Interner()
     tau = newton_euler_tau(robot, robot.qd, robot.qdd, gravity=True, intern=names)
     return Program(tuple(names.assignments), tuple(tau))
 
@@ -95,7 +70,7 @@ def tau_program(robot: Robot) -> Program:
 def mvg_program(robot: Robot) -> Program:
     """M (row-major; column j is tau for qdd = e_j, qd = 0, no gravity), V (qdd = 0, no gravity)
     and G (qd = qdd = 0) of ``robot`` as one compact Program with N N + 2 N outputs."""
-    n, names = robot.dof, _Names()
+    n, names = robot.dof, Interner()
     zeros = [ZERO] * n
     columns = []
     for j in range(n):
@@ -247,7 +222,9 @@ def _numpy_function(args: Sequence[sp.Symbol], program: Program) -> Callable[[np
     code = compile(source, "<robograde compiled kernel>", "exec")
     scalar_ns = {name: fns[0] for name, fns in _FUNCTIONS.items()}
     array_ns = {name: fns[1] for name, fns in _FUNCTIONS.items()}
-    exec(code, scalar_ns)  # trusted: generated here from the engine's own program, never from input
+    # The source holds no text from any file: symbols are printed as generated names (a0, _x3, ...),
+    # constants as float reprs, calls only from _FUNCTIONS; anything else is an EngineError (_Printer).
+    exec(code, scalar_ns)
     exec(code, array_ns)
     one, many = scalar_ns["kernel"], array_ns["kernel"]
     width = len(program.outputs)
@@ -282,10 +259,13 @@ def _symengine_function(args: Sequence[sp.Symbol], program: Program, backend: st
     se = _symengine()
     if se is None:
         raise EngineError("the llvm backend needs symengine with LLVM support (pip install symengine)")
-    values: dict = {}  # symengine knows symbols by name only: the program's names are %0, %1, ...
+    # symengine's converter for sympy objects (it refuses text, unlike sympify)
+    from symengine.lib.symengine_wrapper import sympy2symengine
+
+    values: dict = {}  # symengine knows symbols by name only: the program's names are %x0, %x1, ...
     for symbol, expr in program.assignments:
-        values[se.Symbol(symbol.name)] = se.sympify(expr).xreplace(values)
-    outputs = [se.sympify(e).xreplace(values) for e in program.outputs]
+        values[se.Symbol(symbol.name)] = sympy2symengine(expr, True).xreplace(values)
+    outputs = [sympy2symengine(e, True).xreplace(values) for e in program.outputs]
     fn = se.Lambdify([se.Symbol(s.name) for s in args], outputs, backend=backend, cse=True, real=True)
     width = len(outputs)
 

@@ -31,7 +31,7 @@ import sympy as sp
 from ..spec import Robot
 from .chain import ZERO, ZERO3, Vec, add, chain, cross, matvec, scale, tmatvec
 
-__all__ = ["LinkMotion", "Program", "dynamics_ne", "dynamics_program", "link_motion", "mass_matrix_ne", "newton_euler", "newton_euler_tau"]
+__all__ = ["Interner", "LinkMotion", "Program", "dynamics_ne", "dynamics_program", "link_motion", "mass_matrix_ne", "newton_euler", "newton_euler_tau"]
 
 _Z = (ZERO, ZERO, sp.Integer(1))
 
@@ -175,7 +175,7 @@ class Program:
         return tuple(e.xreplace(values) for e in self.outputs)
 
 
-class _Interner:
+class Interner:
     """Names every non-trivial vector component once (%x0, %x1, ...), reusing names for repeats."""
 
     def __init__(self):
@@ -203,7 +203,7 @@ def dynamics_program(robot: Robot) -> tuple[Program, int]:
     """
     n = robot.dof
     zeros = [ZERO] * n
-    interner = _Interner()
+    interner = Interner()
     columns = []
     for j in range(n):
         unit = [ZERO] * n

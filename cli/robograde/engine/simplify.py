@@ -30,6 +30,7 @@ from sympy.polys.orderings import lex
 from sympy.polys.rings import PolyRing
 
 from ..errors import ResourceLimitError
+from ..exprs import as_expr
 from ..limits import SAFETY_NET_SECONDS, expanded_terms, time_budget
 
 __all__ = [
@@ -290,7 +291,7 @@ class _Ring:
         # combination angles over the elementary ones, integer coefficients, each with a unit coefficient somewhere
         combos = []
         for angle in angles:
-            split = _split_angle(sp.sympify(angle, strict=True))
+            split = _split_angle(as_expr(angle))
             if split is None or split[0] != 0 or len(split[1]) < 2:
                 continue
             vec = {}
