@@ -40,12 +40,16 @@ def _median_us(fn, repeat: int, inner: int) -> float:
 
 
 def _interleaved(candidates: dict, repeat: int) -> dict:
-    """{name: median us} with the candidates' rounds alternating (the same load for all)."""
+    """{name: best us} with the candidates' rounds alternating (the same load for all).
+
+    The best round, not the median: on a shared machine a round that another process
+    interrupted is slower by the interruption, never faster, so the minimum is the figure least
+    moved by load (the advice of Python's ``timeit``); every candidate is treated alike."""
     rounds: dict = {name: [] for name in candidates}
     for _ in range(repeat):
         for name, (fn, inner) in candidates.items():
             rounds[name].append(_median_us(fn, 1, inner))
-    return {name: statistics.median(values) for name, values in rounds.items()}
+    return {name: min(values) for name, values in rounds.items()}
 
 
 def _pinocchio(robot):

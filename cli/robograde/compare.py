@@ -19,12 +19,12 @@ sentence (:data:`MISTAKES`).
 from __future__ import annotations
 
 import hashlib
-import weakref
 from dataclasses import replace
 
 import numpy as np
 import sympy as sp
 
+from . import points
 from .confirm import confirm_entries
 from .diagnose import ATOL, RTOL, close, entry_mistakes, entry_sentence, matrix_mistakes
 from .errors import FormulaError
@@ -46,11 +46,6 @@ def _seed(*parts: str) -> int:
     return int.from_bytes(hashlib.sha256("\x00".join(parts).encode()).digest()[:8], "little")
 
 
-#: Per question reference, the sample points and reference values of the last seeds drawn.
-_SAMPLES: "weakref.WeakKeyDictionary[QuestionReference, dict]" = weakref.WeakKeyDictionary()
-_SAMPLES_KEPT = 64
-
-
 def _median(x: np.ndarray) -> float:
     """``float(np.median(x))`` of a non-empty 1-D array without NaN, the same number, 8x cheaper:
     the middle value, or the mean (a + b) / 2 of the two middle values, as np.median takes it."""
@@ -60,24 +55,15 @@ def _median(x: np.ndarray) -> float:
 
 
 def _sample(qref: QuestionReference, seed: int, count: int) -> tuple[dict, np.ndarray]:
-    """The ``count`` sample points drawn from ``seed`` and the reference's values there: (values, R).
+    """The ``count`` sample points chosen by ``seed`` and the reference's values there: (values, R).
 
-    The seed comes from the answer (see the module docstring), so the answers that share points
-    are identical ones, which a class writes again and again ("0", a right M); their points and
-    reference values are computed once (the last :data:`_SAMPLES_KEPT` seeds of each question are
-    kept). They are shared read-only: a comparison that wants other values makes its own."""
-    kept = _SAMPLES.setdefault(qref, {})
-    found = kept.pop((seed, count), None)
-    if found is None:
+    The seed comes from the answer (see the module docstring); the points are chosen from the
+    question's pool (points.py), where the reference's values are computed once for all answers.
+    A sealed pack's reference has its own fixed points."""
+    if getattr(qref, "sealed", False):
         values = qref.problem_ref.draw(seed, count)
-        R = np.asarray(qref.evaluate(values))
-        for array in (*values.values(), R):
-            array.flags.writeable = False
-        found = (values, R)
-        while len(kept) >= _SAMPLES_KEPT:
-            del kept[next(iter(kept))]
-    kept[(seed, count)] = found
-    return dict(found[0]), found[1]
+        return dict(values), np.asarray(qref.evaluate(values))
+    return points.sample(qref, seed, count)
 
 
 def compare(

@@ -12,6 +12,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from .points import at
 from .reference import QuestionReference
 from .verdicts import MISTAKES, EntryVerdict, Mistake
 
@@ -44,12 +45,11 @@ def entry_mistakes(a, b, scale, qref: QuestionReference, r, c, values, idx) -> t
             return ("constant_factor",)
     terms_fn = qref.terms[r][c]
     if terms_fn is not None:
-        T = terms_fn(values)[idx, 0, :]  # (K, n_terms)
-        d = a - b
+        T = at(terms_fn, values)[idx, 0, :]  # (K, n_terms)
+        d = (a - b)[:, None]
         for code, factor in (("missing_term", -1.0), ("wrong_term_sign", -2.0), ("duplicated_term", 1.0)):
-            for j in range(T.shape[1]):
-                if np.all(close(d, factor * T[:, j], scale)):
-                    return (code,)
+            if np.all(close(d, factor * T, scale), axis=0).any():  # d is factor times one of the terms
+                return (code,)
     return ()
 
 
@@ -99,7 +99,7 @@ def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values,
         if names_used & q_names:
             out.append(Mistake("not_in_time", MISTAKES["not_in_time"]))
     for code, detail, fn in qref.alternatives:
-        alt = fn(values)[pts]
+        alt = at(fn, values)[pts]
         if np.all(np.isfinite(alt)) and np.all(close(Ap, alt, scale)):
             message = MISTAKES[code] + (f" ({detail})" if detail else "")
             out.append(Mistake(code, message))

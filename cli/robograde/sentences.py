@@ -35,6 +35,8 @@ class EntryAsRead:
 def _plain(part) -> str:
     if isinstance(part, str):
         return part
+    if type(part) is sp.Symbol:
+        return part.name  # what sp.sstr prints for a symbol, without setting up a printer
     if isinstance(part, sp.Basic):
         return sp.sstr(part)
     return str(part)  # a parsed Formula: its canonical text

@@ -1,0 +1,126 @@
+"""Sample points of a comparison: one pool per question, a seeded choice from it per answer.
+
+Every question has a pool of :data:`POOL` random points, drawn once from a seed that depends
+only on the problem and the question. An answer is compared at ``count`` distinct points of
+that pool, chosen by a seed that comes from the answer itself (compare.py), so a verdict
+depends on nothing but the problem, the question and the answer, and a student cannot aim
+an answer at points that move whenever the answer changes.
+
+What is computed from the points alone (the reference's values, a diagnosis' alternative
+answers and reference terms) is computed at each point of the pool once, the first time an
+answer is compared there, and looked up for every later answer (:func:`at`). These functions
+work point by point (elementwise numpy, one matrix at a time), so a point gets the same number
+whichever other points it is computed with: the outcome is the one evaluating at the chosen
+points would give. A per-student version of a problem has its own reference and pool, and
+computes only the points its answers use.
+
+A :class:`Sample` is the chosen points as a read-only mapping ``name -> values``; a copy
+(``dict(sample)``) is a plain dict that is evaluated directly, which is how a diagnosis that
+changes some values (a number typed for a symbol) gets its own.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Callable
+
+import numpy as np
+
+__all__ = ["POOL", "Pool", "Sample", "at", "choose", "sample"]
+
+#: Points in a question's pool (a power of two: indices come from 16-bit words without bias).
+POOL = 1024
+
+
+class Sample(dict):
+    """Values at points chosen from a :class:`Pool`: ``name -> array``, read-only.
+
+    ``pool`` is the pool and ``index`` the chosen points' positions in it."""
+
+    __slots__ = ("pool", "index")
+
+    def _refuse(self, *args, **kwargs):
+        raise TypeError("sample points are shared read-only; copy them with dict(...) to change values")
+
+    __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = _refuse  # type: ignore[assignment]
+
+    def __reduce__(self):  # pickled (sent to a worker) as the plain values
+        return (dict, (dict(self),))
+
+
+class Pool:
+    """A question's :data:`POOL` points (``values``: name -> read-only array) and what was computed there."""
+
+    def __init__(self, values: dict[str, np.ndarray]):
+        self.names = tuple(values)
+        self.table = np.array([values[n] for n in self.names], dtype=float).reshape(len(self.names), -1)
+        self.table.flags.writeable = False
+        self.values = dict(zip(self.names, self.table))  # rows of the read-only table
+        self.size = self.table.shape[1]
+        self._computed: dict[Callable, list] = {}  # fn -> [values at the pool's points, which are computed]
+
+    def of(self, fn: Callable[[dict], np.ndarray], index: np.ndarray) -> np.ndarray:
+        """``fn`` (a function of sample values) at the pool's points ``index``: each point computed once,
+        the first time some answer is compared there, and kept."""
+        found = self._computed.get(fn)
+        if found is None:
+            found = self._computed[fn] = [None, np.zeros(self.size, dtype=bool)]
+        kept, done = found
+        missing = index[~done[index]]
+        if len(missing):
+            out = np.asarray(fn(dict(zip(self.names, self.table[:, missing]))))
+            if kept is None:
+                kept = found[0] = np.empty((self.size, *out.shape[1:]), dtype=out.dtype)
+            kept[missing] = out
+            done[missing] = True
+        return kept[index]
+
+    def choose(self, index: np.ndarray) -> Sample:
+        out = Sample()
+        dict.update(out, zip(self.names, self.table[:, index]))
+        out.pool, out.index = self, index
+        return out
+
+
+def choose(seed: int, count: int, size: int = POOL) -> np.ndarray:
+    """``count`` distinct positions in ``range(size)`` (``size`` a power of two up to 65536), in the
+    order SHAKE-256 of the seed gives them: the same on every machine."""
+    if not 0 < count <= size or size & (size - 1) or size > 65536:
+        raise ValueError(f"cannot choose {count} distinct points of {size}")
+    stream = hashlib.shake_256(seed.to_bytes(8, "little"))
+    words = 2 * count
+    while True:
+        picked = np.frombuffer(stream.digest(2 * words), dtype="<u2") % size
+        _, first = np.unique(picked, return_index=True)  # each position's first occurrence ...
+        if len(first) >= count:
+            first.sort()  # ... in the order drawn
+            return picked[first[:count]].astype(np.intp)
+        words *= 2
+
+
+def pool(qref) -> Pool:
+    """The pool of ``qref`` (a reference.QuestionReference): POOL points drawn from the problem and the
+    question, made when first asked for and kept with the reference."""
+    found = getattr(qref, "_points_pool", None)
+    if found is None:
+        pr = qref.problem_ref
+        text = f"pool\x00{pr.problem.digest or pr.problem.id}\x00{qref.question.id}"
+        seed = int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
+        found = Pool(pr.draw(seed, POOL))
+        qref._points_pool = found
+    return found
+
+
+def sample(qref, seed: int, count: int) -> tuple[Sample, np.ndarray]:
+    """``count`` points of the pool of ``qref`` chosen by ``seed``, and the reference's values there:
+    (values, R of shape (count, rows, cols))."""
+    p = pool(qref)
+    index = choose(seed, count, p.size)
+    return p.choose(index), p.of(qref.evaluate, index)
+
+
+def at(fn: Callable[[dict], np.ndarray], values: dict) -> np.ndarray:
+    """``fn(values)``: from the pool when ``values`` is a :class:`Sample`, else computed."""
+    if type(values) is Sample:
+        return values.pool.of(fn, values.index)
+    return fn(values)

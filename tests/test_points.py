@@ -1,0 +1,123 @@
+"""Sample points: one pool per question, a seeded choice from it per answer (robograde.points)."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robograde import points
+from robograde.compare import ProblemReference, compare
+from robograde.parse import parse_submission
+from robograde.spec import ProblemSpec
+
+ROOT = Path(__file__).resolve().parent.parent
+CRAIG = ROOT / "problems" / "craig-6.7-planar-rr.yaml"
+
+
+def _first_occurrences(seed: int, count: int, size: int) -> list[int]:
+    """The choice written out plainly: 16-bit little-endian words of SHAKE-256(seed), modulo size,
+    each value kept the first time it appears, until ``count`` are kept."""
+    words = 2 * count
+    while True:
+        data = hashlib.shake_256(seed.to_bytes(8, "little")).digest(2 * words)
+        kept: list[int] = []
+        for k in range(0, len(data), 2):
+            v = (data[k] | data[k + 1] << 8) % size
+            if v not in kept:
+                kept.append(v)
+            if len(kept) == count:
+                return kept
+        words *= 2
+
+
+@pytest.mark.parametrize("seed,count", [(0, 96), (12345, 96), (2**64 - 1, 96), (7, 1), (99, 1024)])
+def test_choice_is_the_documented_sequence_of_distinct_points(seed, count):
+    chosen = points.choose(seed, count)
+    assert chosen.tolist() == _first_occurrences(seed, count, points.POOL)
+    assert len(set(chosen.tolist())) == count
+
+
+def test_choosing_more_points_than_the_pool_holds_is_refused():
+    with pytest.raises(ValueError):
+        points.choose(1, points.POOL + 1)
+
+
+@pytest.fixture(scope="module")
+def craig():
+    spec = ProblemSpec.from_file(CRAIG)
+    return spec, ProblemReference(spec)
+
+
+def test_a_sample_is_read_only_and_its_copy_is_a_plain_dict(craig):
+    _, ref = craig
+    values, _ = points.sample(ref.question("M"), 42, 96)
+    with pytest.raises(TypeError):
+        values["theta1"] = np.zeros(96)
+    copy = dict(values)
+    assert type(copy) is dict
+    copy["theta1"] = np.zeros(96)  # a copy may change
+    assert not np.all(values["theta1"] == 0)
+
+
+def test_values_from_the_pool_equal_evaluating_at_the_chosen_points(craig):
+    _, ref = craig
+    for qid in ("M", "V", "G"):
+        qref = ref.question(qid)
+        values, R = points.sample(qref, 2024, 96)
+        plain = dict(values)
+        assert np.array_equal(R, qref.evaluate(plain), equal_nan=True)
+        for code, detail, fn in qref.alternatives:
+            assert np.array_equal(points.at(fn, values), fn(plain), equal_nan=True), code
+        for row in qref.terms:
+            for fn in row:
+                if fn is not None:
+                    assert np.array_equal(points.at(fn, values), fn(plain), equal_nan=True)
+
+
+def test_the_pool_computes_each_point_once(craig):
+    _, ref = craig
+    qref = ref.question("G")
+    calls = []
+
+    def counted(values):
+        calls.append(len(next(iter(values.values()))))
+        return qref.evaluate(values)
+
+    seen: set[int] = set()
+    for seed in range(40):
+        values, _ = points.sample(qref, seed, 96)
+        before = len(calls)
+        points.at(counted, values)
+        new = set(values.index.tolist()) - seen
+        seen |= new
+        assert calls[before:] == ([len(new)] if new else [])  # only the points not yet computed
+    assert sum(calls) == len(seen) <= points.POOL
+
+
+def test_points_depend_on_the_problem_question_and_seed_only(craig):
+    spec, ref = craig
+    again = ProblemReference(ProblemSpec.from_file(CRAIG))  # another reference of the same problem
+    a, _ = points.sample(ref.question("M"), 5, 96)
+    b, _ = points.sample(again.question("M"), 5, 96)
+    assert all(np.array_equal(a[n], b[n]) for n in a)
+    c, _ = points.sample(ref.question("V"), 5, 96)
+    assert not np.array_equal(a["theta1"], c["theta1"])  # each question has its own pool
+
+
+def test_the_same_answer_gets_the_same_verdict_in_any_order(craig):
+    spec, ref = craig
+    docs = [{"problem": spec.id, "student": f"s{i}", "answers": {"G": [g, "m2*l2*g*cos(theta1 + theta2)"]}}
+            for i, g in enumerate(["m2*l2*g*cos(theta1+theta2) + (m1+m2)*l1*g*cos(theta1)",
+                                   "m2*l2*g*cos(theta1+theta2) - (m1+m2)*l1*g*cos(theta1)",
+                                   "0"])]
+    first = [compare(parse_submission(d, spec, resolver=ref.resolver).answers[0], ref.question("G"),
+                     seed_text=d["answers"]["G"][0]) for d in docs]
+    fresh = ProblemReference(spec)
+    second = [compare(parse_submission(d, spec, resolver=fresh.resolver).answers[0], fresh.question("G"),
+                      seed_text=d["answers"]["G"][0]) for d in reversed(docs)]
+    assert [v.status for v in first] == [v.status for v in reversed(second)]
+    assert first[0].status == "correct" and first[1].status != "correct" and first[2].status != "correct"
+    assert [v.feedback for v in first] == [v.feedback for v in reversed(second)]
