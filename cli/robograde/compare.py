@@ -1,9 +1,10 @@
 """Comparing a submitted answer with the reference: verdicts, entry by entry, with diagnosis.
 
-Numeric first. Both sides are evaluated at K seeded random points (the seed
-comes from the problem, the question and the submission, so a re-run gives
-the same verdict): parameters from their ``sample:`` ranges, angles over a
-full turn, rates of both signs. Entries agree when
+Numeric first. Both sides are evaluated at K seeded random points, chosen
+from the question's pool of points by a seed that comes from the problem, the
+question and the answer, so a re-run gives the same verdict (points.py):
+parameters from their ``sample:`` ranges, angles over a full turn, rates of
+both signs. Entries agree when
 |answer - reference| <= atol + rtol |reference| at every point; a point where
 the reference is undefined is skipped, an answer undefined where the reference
 is defined is wrong. A mismatch is
@@ -257,6 +258,12 @@ def _compare(
     entry_ok = np.zeros(shape, dtype=bool)
     names_used = set().union(*(f.names for r in rows for f in r))
     precise: set[tuple[int, int]] = set()
+    # the common case, every point usable for every entry: all entries' tests at once
+    every_point = bool(well_posed.all() and np.isfinite(R).all())
+    if every_point:
+        everywhere, first_k = np.arange(len(R)), np.arange(min(k, len(R)))
+        all_defined = np.isfinite(A).all(axis=0)
+        close_at_k = close(A[:k], R[:k], scale)
     for r in range(shape[0]):
         for c in range(shape[1]):
             if isinstance(rows[r][c], Unreadable):
@@ -264,20 +271,21 @@ def _compare(
                                             message=rows[r][c].message))
                 continue
             a, b = A[:, r, c], R[:, r, c]
-            usable = np.flatnonzero(np.isfinite(b) & well_posed)  # only where the reference is undefined are points skipped
+            # only where the reference is undefined are points skipped
+            usable = everywhere if every_point else np.flatnonzero(np.isfinite(b) & well_posed)
             if len(usable) < k // 2:
                 entries.append(EntryVerdict((r, c), "invalid", constant=bool(constant[r, c]),
                                             message="the correct value is undefined at most sample points; it cannot be compared"))
                 continue
-            undefined = usable[~np.isfinite(a[usable])]
+            undefined = () if every_point and all_defined[r, c] else usable[~np.isfinite(a[usable])]
             if len(undefined):  # undefined where the correct value is defined: wrong, at a named point
                 bad = int(undefined[0])
                 entries.append(EntryVerdict((r, c), "incorrect", mistakes=("undefined",), constant=bool(constant[r, c]),
                                             counterexample=_point(rows[r][c], qref, r, c, values, bad),
                                             got=float("nan"), expected=float(b[bad])))
             else:
-                idx = usable[:k]
-                ok = close(a[idx], b[idx], scale)
+                idx = first_k if every_point else usable[:k]
+                ok = close_at_k[:, r, c].copy() if every_point else close(a[idx], b[idx], scale)
                 if not ok.all() and _agrees_precisely(rows[r][c], qref, r, c, values, idx[~ok], scale):
                     ok[:] = True  # double precision lost it (cancellation); 40 digits agree: on to the exact test
                     precise.add((r, c))

@@ -157,6 +157,8 @@ def is_latex(text: Any, fmt: str | None = None) -> bool:
         return False  # (a date YAML read is refused by the plain reader, with its own message)
     if fmt == "latex" or "\\" in text or "$" in text or "{" in text or "}" in text:
         return True
+    if text.isprintable():  # no control character, so no escape a double-quoted YAML string made
+        return False
     return any(_YAML_ESCAPES[m.group(1)] + m.group(2) in _KNOWN for m in _YAML_MANGLED.finditer(text))
 
 

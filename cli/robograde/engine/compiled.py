@@ -360,17 +360,20 @@ class BoundKernel:
         return self.kernel.n
 
     def _row(self, arrays: Sequence) -> np.ndarray | None:
-        """One sample's inputs as one contiguous float row, when ``arrays`` are float arrays of shape
-        (N,) or all (1, N) (the common case: no conversion, no broadcasting); None otherwise."""
-        n, shape = self.kernel.n, getattr(arrays[0], "shape", None)
-        if shape != (n,) and shape != (1, n):
-            return None
-        for a in arrays:
-            if type(a) is not np.ndarray or a.shape != shape or a.dtype != np.float64:
+        """One sample's inputs as one contiguous float row, when ``arrays`` are arrays of one shape,
+        (N,) or (1, N) (the common case: no broadcasting); None otherwise (the general path)."""
+        try:
+            shape = arrays[0].shape
+            if shape != (self.kernel.n,) and shape != (1, self.kernel.n):
                 return None
-        if shape == (n,):
-            return np.concatenate((*arrays, self.parameter_values))
-        return np.concatenate((*arrays, self.parameter_values[None]), axis=1)[0]
+            for a in arrays:
+                if a.shape != shape:
+                    return None
+            if len(shape) == 1:
+                return np.concatenate((*arrays, self.parameter_values), dtype=float)
+            return np.concatenate((*arrays, self.parameter_values[None]), axis=1, dtype=float)[0]
+        except (AttributeError, TypeError, ValueError):  # not arrays, or not real numbers
+            return None
 
     def _inputs(self, arrays: Sequence) -> np.ndarray:
         """One row per sample: the arrays side by side (broadcast), then the parameter values."""
