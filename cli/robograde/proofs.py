@@ -41,14 +41,15 @@ def expr_digest(expr: sp.Basic, symbols: Mapping[str, sp.Symbol]) -> str:
 class ProofStore:
     """Decisions on disk (see the module docstring); ``store.hits`` counts those read back.
 
-    ``min_work``: the least work (units) a decision must have cost to be kept.
+    ``min_work``: the least work (units) a decision must have cost to be kept (default
+    :data:`MIN_STORED_WORK`, read when the store is made).
     """
 
     KIND = "proofs"
 
-    def __init__(self, store: SignedStore, min_work: int = MIN_STORED_WORK):
+    def __init__(self, store: SignedStore, min_work: int | None = None):
         self.store = store
-        self.min_work = min_work
+        self.min_work = MIN_STORED_WORK if min_work is None else min_work
         self._references: WeakKeyDictionary = WeakKeyDictionary()  # question reference -> {(r, c): digest}
 
     @property
