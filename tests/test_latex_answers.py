@@ -117,7 +117,7 @@ TRANSLATIONS = [
     (r"\operatorname{atan2}(y, x)", "atan2(y, x)"),
     (r"\mathrm{sgn}(x)", "sign(x)"),
     (r"\cos\theta_1\cos\theta_2", "cos(theta1) cos(theta2)"),
-    (r"\sin\theta_2 \dot\theta_1^2", "sin(theta2) theta1_dot^2"),
+    (r"\sin\theta_2\,\dot\theta_1^2", "sin(theta2) theta1_dot^2"),
     (r"\sin\theta_1\,\theta_2", "sin(theta1) theta2"),
     (r"-{l_1}", "-(l1)"),
     (r"{m_1 + m_2}", "(m1 + m2)"),
@@ -173,7 +173,7 @@ MEANINGS = [
     (r"2\pi", 2 * sympy.pi),
     (r"g", g),
     (r"\sin(90^\circ) l_1", l1),
-    (r"-\frac{1}{2} m_2 l_2 \sin\theta_2 \dot\theta_2^2", -m2 * l2 * sin(t2) * t2d**2 / 2),
+    (r"-\frac{1}{2} m_2 l_2 \sin\theta_2\,\dot\theta_2^2", -m2 * l2 * sin(t2) * t2d**2 / 2),
     (r"$m_1 + m_2$", m1 + m2),
 ]
 
@@ -308,10 +308,11 @@ def test_ambiguous_or_unknown_latex_is_refused_with_the_reason_and_column(latex,
     assert (err.message, err.column) == (message, column)
 
 
-def test_a_space_after_a_bare_argument_ends_it():
-    assert meaning(read(r"\sin\theta_1 \theta_2")) == sin(t1) * t2
-    assert meaning(read(r"\sin\theta_1 \dot\theta_2")) == sin(t1) * t2d
-    assert refused(read, r"\sin\theta_1\dot\theta_2").column == 13  # glued: ambiguous
+def test_a_printed_gap_after_a_bare_argument_ends_it():
+    assert meaning(read(r"\sin\theta_1\,\theta_2")) == sin(t1) * t2
+    assert meaning(read(r"\sin\theta_1\;\dot\theta_2")) == sin(t1) * t2d
+    assert meaning(read(r"\sin\theta_1~\theta_2")) == sin(t1) * t2
+    assert meaning(read(r"\sin\theta_1 \quad \theta_2")) == sin(t1) * t2
 
 
 def test_latex_in_a_double_quoted_yaml_string_is_explained():
@@ -413,8 +414,8 @@ def test_a_matrix_inside_an_entry_is_refused():
 M11 = r"m_2 l_2^2 + 2 m_2 l_1 l_2 c_2 + (m_1 + m_2) l_1^2"
 M12 = r"m_2 l_2^2 + m_2 l_1 l_2 \cos\theta_2"
 M22 = r"m_2 l_2^2"
-V1 = r"-m_2 l_1 l_2 \sin\theta_2 \dot\theta_2^2 - 2 m_2 l_1 l_2 \sin\theta_2 \dot\theta_1 \dot\theta_2"
-V2 = r"m_2 l_1 l_2 \sin\theta_2 \dot\theta_1^2"
+V1 = r"-m_2 l_1 l_2 \sin\theta_2\,\dot\theta_2^2 - 2 m_2 l_1 l_2 \sin(\theta_2) \dot\theta_1 \dot\theta_2"
+V2 = r"m_2 l_1 l_2 \dot\theta_1^2 \sin\theta_2"
 G1 = r"m_2 l_2 g \cos(\theta_1+\theta_2) + (m_1+m_2) l_1 g \cos\theta_1"
 G2 = r"m_2 l_2 g c_{12}"
 
@@ -424,7 +425,7 @@ READ_AS = {
           f"M[2,1]: read '{M12}' as 'm2*l2**2 + m2*l1*l2*cos(theta2)'.",
           f"M[2,2]: read '{M22}' as 'm2*l2**2'."],
     "V": [f"V[1]: read '{V1}' as '-m2*l1*l2*sin(theta2)*theta2_dot**2 - 2*m2*l1*l2*sin(theta2)*theta1_dot*theta2_dot'.",
-          f"V[2]: read '{V2}' as 'm2*l1*l2*sin(theta2)*theta1_dot**2'."],
+          f"V[2]: read '{V2}' as 'm2*l1*l2*theta1_dot**2*sin(theta2)'."],
     "G": [f"G[1]: read '{G1}' as 'm2*l2*g*cos(theta1 + theta2) + (m1 + m2)*l1*g*cos(theta1)'.",
           f"G[2]: read '{G2}' as 'm2*l2*g*cos(theta1 + theta2)'."],
 }

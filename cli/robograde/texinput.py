@@ -27,12 +27,22 @@ Rules, in short (docs/submission-format.md, "LaTeX answers", has the table):
 - ``\\dot``/``\\ddot`` make the rate names: ``\\dot\\theta_1``, ``\\dot{\\theta}_1``,
   ``\\dot{\\theta_1}`` -> ``theta1_dot``;
 - a function's argument is ``(...)``, ``\\left(...\\right)``, ``{...}`` or exactly one
-  atom (a symbol with its subscript and dots, or a number); an atom followed,
-  without a space, by another operand is ambiguous and refused
-  (``\\sin\\theta_1\\theta_2``), as is a number argument followed by an operand
-  (``\\sin 2\\theta``) and a power right after a bare argument (``\\sin\\theta^2``);
-  another function ends the argument (``\\cos\\theta_1\\cos\\theta_2``);
+  atom (a symbol with its subscript and dots, or a number); an atom followed by
+  another operand is ambiguous and refused (``\\sin\\theta_1\\theta_2``), as is a
+  number argument followed by an operand (``\\sin 2\\theta``) and a power right after
+  a bare argument (``\\sin\\theta^2``); another function ends the argument
+  (``\\cos\\theta_1\\cos\\theta_2``), and so do a rate after a symbol (a rate is never part
+  of an angle: ``\\sin\\theta_2\\dot\\theta_1^2``) and a gap TeX prints (``\\sin\\theta_1\\,\\theta_2``);
   ``\\sin^2\\theta`` is (sin θ)²;
+- plain spaces, which TeX ignores in math mode, do not decide where an argument ends
+  (``\\sin\\theta_1 \\theta_2`` is refused exactly as ``\\sin\\theta_1\\theta_2``), and
+  messages quote the formula without them; only inside a run of letters and digits do
+  they still count, as in the plain syntax (``gl_1`` is one name, ``g l_1`` a product);
+- ``e^{x}`` is ``exp(x)`` unless the problem has a symbol ``e``; a bare ``e`` and ``E`` are
+  not Euler's number;
+- where names cannot be resolved, three spellings get their own explanation instead:
+  a derivative ``\\frac{d}{d\\theta_1}`` (not evaluated), the computer notation ``1.5e3``
+  (write ``1.5 \\times 10^{3}``) and a bare ``e`` (write ``\\exp(x)`` or ``e^{x}``);
 - juxtaposed operands are products, read by safeexpr's implicit-product rules.
 """
 
@@ -114,6 +124,8 @@ _YAML_ESCAPES = {"\t": "t", "\r": "r", "\x07": "a", "\x08": "b", "\x0b": "v", "\
 _YAML_MANGLED = re.compile("([\t\r\x07\x08\x0b\x0c\x1b])([A-Za-z]+)")
 
 _SPACE = r"(?:\s|~|\\[,;:!> \s]|\\q?quad(?![A-Za-z]))+"
+#: A spacing command that prints a gap (all of them but the negative \!); TeX ignores plain spaces.
+_VISIBLE_SPACE = re.compile(r"~|\\[^!]")
 _TOKEN_RE = re.compile(
     rf"(?P<space>{_SPACE})"
     r"|(?P<rows>\\\\)"
@@ -132,13 +144,23 @@ class _Tok(NamedTuple):
     text: str
     col: int  # 1-based column of its first character
     end: int  # offset just after it
-    space: bool  # whitespace (or a spacing command) comes right before it
+    space: bool  # a gap TeX prints (\, \; \quad ~ ...) comes right before it; plain spaces print nothing
 
 
 class _Piece(NamedTuple):
     text: str
     kind: str  # x (operand), f (function name), ( ) +- neg op
     col: int
+
+
+_PLAIN_SPACE = re.compile(r"(\\[A-Za-z]+)\s+(?=[A-Za-z])|(\\\s)|\s+")
+
+
+def _tight(text: str) -> str:
+    """LaTeX as quoted in a message: without the plain spaces TeX ignores (one stays after a
+    command name before a letter, as in \\dot x; a control space stays), so that a formula is
+    quoted alike however it was spaced."""
+    return _PLAIN_SPACE.sub(lambda m: m.group(1) + " " if m.group(1) else m.group(2) or "", text)
 
 
 def _fail(message: str, col: int | None) -> FormulaError:
@@ -182,7 +204,7 @@ def _tokenize(text: str, limits: Limits) -> list[_Tok]:
         kind, word = m.lastgroup, m.group()
         col, pos = m.start() + 1, m.end()
         if kind == "space":
-            space = True
+            space = space or _VISIBLE_SPACE.search(word) is not None
             continue
         if len(tokens) >= limits.max_tokens:
             raise _fail(f"the formula has more than {limits.max_tokens} tokens; simplify it", col)
@@ -223,14 +245,18 @@ class _Ctx:
 
 
 _WHAT = {"paren": "parentheses", "call": "the parentheses of the call", "arg": "the braces of the argument",
-         "brace": "the braces", "sup": "the exponent", "frac1": "the numerator", "frac2": "the denominator",
-         "sqrt": "\\sqrt{...}", "root": "\\sqrt[n]{...}"}
+         "brace": "the braces", "sup": "the exponent", "exp": "the exponent", "frac1": "the numerator",
+         "frac2": "the denominator", "sqrt": "\\sqrt{...}", "root": "\\sqrt[n]{...}"}
+_BARE_E = "'e' is not a symbol of this problem: write the exponential function as \\exp(x) or e^{x}"
+_CAPITAL_E = ("'E' is not a symbol of this problem, and in LaTeX it is not Euler's number either: write the "
+              "exponential function as \\exp(x) or e^{x}")
 
 
 class _Translator:
     """One pass over tokens[start:stop] (tokens[stop] ends it), emitting plain pieces."""
 
-    def __init__(self, tokens: list[_Tok], start: int, stop: int, src: str, limits: Limits):
+    def __init__(self, tokens: list[_Tok], start: int, stop: int, src: str, limits: Limits,
+                 letters: frozenset = frozenset()):
         self.t = tokens
         self.k = start
         self.stop = stop
@@ -239,6 +265,11 @@ class _Translator:
         self.out: list[_Piece] = []
         self.stack: list[_Ctx] = []
         self.sup_end = -1  # len(out) right after a superscript was emitted
+        self.euler = "e" not in letters  # e^{...} is the exponential (the problem has no symbol e)
+        self.capital_e = "E" in letters  # E is the problem's symbol; otherwise it is refused, not Euler's number
+        #: (first column, last column, message): what to say instead when the names of that
+        #: stretch of text cannot be resolved (a derivative, 1.5e3, a bare e)
+        self.hints: list[tuple[int, int, str]] = []
         last = tokens[stop]  # the end, or the '&' or row break after a cell of a matrix
         self.end = last if last.kind == "end" else _Tok("end", "", last.col, last.col - 1, last.space)
 
@@ -271,7 +302,7 @@ class _Translator:
         """The text of tokens[k:j] as written."""
         if j <= k:
             return ""
-        return self.src[self.t[k].col - 1:self.tok(j - 1).end]
+        return _tight(self.src[self.t[k].col - 1:self.tok(j - 1).end])
 
     # - the pass -
 
@@ -297,7 +328,18 @@ class _Translator:
             self.emit(text, "x", t.col)
             if _is(self.tok(k + 1), "op", "_"):
                 raise _fail("a number has no subscript", self.tok(k + 1).col)
+            self.e_notation(k)
             return k + 1
+        if kind == "name" and text == "e" and not _is(self.tok(k + 1), "op", "_"):
+            self.operand_start()
+            after = self.exponential(k + 1, t.col) if self.euler and _is(self.tok(k + 1), "op", "^") else None
+            if after is not None:
+                return after
+            self.hints.append((t.col, t.col, _BARE_E))
+            return self.atom(k)
+        if kind == "name" and text == "E" and not self.capital_e and not _is(self.tok(k + 1), "op", "_"):
+            hint = self.hints[-1] if self.hints and self.hints[-1][0] < t.col <= self.hints[-1][1] else None
+            raise _fail(hint[2], hint[0]) if hint else _fail(_CAPITAL_E, t.col)
         if kind == "name" or (kind == "cmd" and (text in _GREEK or text in ("dot", "ddot"))):
             self.operand_start()
             return self.atom(k)
@@ -386,7 +428,7 @@ class _Translator:
             self.operand_start()
             self.emit("(", "(", col)
             self.emit("(", "(", col)
-            self.push("frac1", col, "}", extra=name)
+            self.push("frac1", col, "}", prev=j + 1, extra=name)
             return j + 1
         if name == "sqrt":
             return self.sqrt(k + 1, col)
@@ -408,6 +450,14 @@ class _Translator:
                     raise _fail("\\log is ambiguous (base 10 or e): write \\ln for the natural logarithm", col)
                 return self.function(j, _FUNC_WORDS[word], self.source(k, j), col)
             self.operand_start()
+            if word == "e" and self.euler and _is(self.tok(j), "op", "^"):  # \mathrm{e}^{x}, the upright e
+                after = self.exponential(j, col)
+                if after is not None:
+                    return after
+            if word == "e" and not _is(self.tok(j), "op", "_"):
+                self.hints.append((col, col, _BARE_E))
+            elif word == "E" and not self.capital_e and not _is(self.tok(j), "op", "_"):
+                raise _fail(_CAPITAL_E, col)
             return self.atom(k)
         if name in _NOOPS:
             return k + 1
@@ -458,18 +508,24 @@ class _Translator:
             self.emit(")", ")", col)
             self.emit("/", "op", nxt.col)
             self.emit("(", "(", nxt.col)
-            self.push("frac2", nxt.col, "}")
+            derivative = self.differential(ctx.prev, False) and self.differential(k + 1, True)
+            self.push("frac2", nxt.col, "}", prev=(self.t[ctx.prev - 2].col, derivative))
             return k + 1
         self.emit(")", ")", col)
         if ctx.kind == "frac2":
             self.emit(")", ")", col)
+            first, derivative = ctx.prev
+            if derivative:
+                written = _tight(self.src[first - 1:t.end])
+                shown = written if len(written) <= 40 else written[:37] + "..."
+                self.hints.append((first, col, f"'{shown}' is a derivative: {_HINTS['partial']}"))
         elif ctx.kind in ("call", "arg") and ctx.extra:
             self.emit("^", "op", col)
             self.emit(ctx.extra, "x", col)
         elif ctx.kind == "root":
             for text, kind in (("^", "op"), ("(", "("), ("1", "x"), ("/", "op"), (ctx.extra, "x"), (")", ")")):
                 self.emit(text, kind, col)
-        elif ctx.kind == "sup":
+        elif ctx.kind in ("sup", "exp"):
             self.sup_end = len(self.out)
         elif ctx.kind == "brace":
             self.check_braces(ctx, k)
@@ -546,6 +602,61 @@ class _Translator:
             self.push("root", col, "}", extra=index)
         return k + 1
 
+    def exponential(self, k: int, col: int) -> int | None:
+        """e^{x} (or e^x, one character) as exp(x); tokens[k] is the '^' after the e. None when
+        what follows is not an exponent (e^\\circ, e^23: the symbol e, refused as such)."""
+        n = self.tok(k + 1)
+        if _is(n, "op", "{") and not _is(self.tok(k + 2), "cmd", "circ"):
+            self.emit("exp", "f", col)
+            self.emit("(", "(", n.col)
+            self.push("exp", n.col, "}")
+            return k + 2
+        if (n.kind in ("num", "name") and len(n.text) == 1) or (n.kind == "cmd" and n.text in _GREEK):
+            self.emit("exp", "f", col)
+            self.emit("(", "(", n.col)
+            self.emit(_GREEK[n.text] if n.kind == "cmd" else n.text, "x", n.col)
+            self.emit(")", ")", n.col)
+            self.sup_end = len(self.out)
+            return k + 2
+        return None
+
+    def e_notation(self, k: int) -> None:
+        """Note a number written as 1.5e3 or 2E-4 (tokens[k] is its mantissa): TeX prints it as a
+        product with a letter e, so it is explained where that e cannot be resolved."""
+        t, n = self.tok(k), self.tok(k + 1)
+        if n.kind != "name" or n.text[0] not in "eE":
+            return
+        if n.text[1:].isdigit() and n.text[1:].isascii():
+            sign, power, last = "", n.text[1:], n
+        elif len(n.text) == 1 and _is(self.tok(k + 2), "op", "-", "+") and self.tok(k + 3).kind == "num" \
+                and self.tok(k + 3).text.isdigit():
+            sign, power, last = self.tok(k + 2).text.replace("+", ""), self.tok(k + 3).text, self.tok(k + 3)
+        else:
+            return
+        written = _tight(self.src[t.col - 1:last.end])
+        self.hints.append((t.col, last.end, f"'{written}' is computer notation for a power of ten, which TeX prints as "
+                                            f"a product with the letter {n.text[0]}: write {t.text} \\times "
+                                            f"10^{{{sign}{power}}}"))
+
+    def differential(self, k: int, variable: bool) -> bool:
+        """Whether tokens[k] starts a differential: d (or \\mathrm{d}) followed, when ``variable``, by
+        the variable, as in d\\theta_1, dt, \\mathrm{d}t; or dt, dx... written as one word."""
+        t = self.tok(k)
+        if t.kind == "name" and t.text[0] == "d" and len(t.text) > 1 and t.text[1:].isalpha():
+            return True
+        if t.kind == "name" and t.text == "d":
+            j = k + 1
+        elif (t.kind == "cmd" and t.text in _TEXT_CMDS and _is(self.tok(k + 1), "op", "{")
+              and _is(self.tok(k + 2), "name", "d") and _is(self.tok(k + 3), "op", "}")):
+            j = k + 4
+        else:
+            return False
+        n = self.tok(j)
+        if _is(n, "op", "_"):
+            return False  # d_1: a symbol
+        return not variable or n.kind == "name" or (n.kind == "cmd" and (n.text in _GREEK or n.text in ("dot", "ddot")
+                                                                          or n.text in _TEXT_CMDS))
+
     # - functions and atoms -
 
     def function(self, k: int, name: str, tex: str, col: int) -> int:
@@ -596,7 +707,10 @@ class _Translator:
         if _is(nxt, "op", "^"):
             raise _fail(f"'{tex}{' ' if number else ''}{arg}^...' is ambiguous: write {tex}^2{arg} for ({tex}{arg})^2, "
                         f"or {tex}({arg}^2)", nxt.col)
-        if self.starts_operand(nxt) and not self.is_function(j) and (number or not nxt.space):
+        # another function ends a bare argument, and so does a rate after a symbol: a rate is never
+        # part of an angle, so \sin\theta_2\dot\theta_1^2 (Craig's s2 qd1^2) is sin(theta2) theta1_dot^2
+        rate = not number and nxt.kind == "cmd" and nxt.text in ("dot", "ddot")
+        if self.starts_operand(nxt) and not self.is_function(j) and not rate and (number or not nxt.space):
             rest = self.source(j, self.atom_end(j)) or "..."
             raise _fail(f"is the argument of {tex} {arg} or {arg}{rest}? Write {tex}({arg}){rest} or "
                         f"{tex}({arg}{rest})", nxt.col)
@@ -780,6 +894,14 @@ class _Cell(NamedTuple):
     offsets: list[int]
     cols: list[int]
     end_col: int
+    hints: tuple[tuple[int, int, str], ...] = ()
+
+    def hint(self, col: int | None) -> tuple[str, int] | None:
+        """The message and column that explain an unresolved name at this column as written, if any."""
+        for first, last, message in self.hints if col is not None else ():
+            if first <= col <= last:
+                return message, first
+        return None
 
     def column(self, col: int | None) -> int | None:
         """The column as written for a column of the plain text."""
@@ -790,10 +912,12 @@ class _Cell(NamedTuple):
         return self.cols[max(0, bisect_right(self.offsets, col - 1) - 1)]
 
 
-def _translate(tokens: list[_Tok], start: int, stop: int, src: str, limits: Limits) -> _Cell:
-    pieces = _Translator(tokens, start, stop, src, limits).run()
+def _translate(tokens: list[_Tok], start: int, stop: int, src: str, limits: Limits,
+               letters: frozenset = frozenset()) -> _Cell:
+    translator = _Translator(tokens, start, stop, src, limits, letters)
+    pieces = translator.run()
     plain, offsets, cols = _join(pieces)
-    return _Cell(plain, offsets, cols, tokens[stop].col)
+    return _Cell(plain, offsets, cols, tokens[stop].col, tuple(translator.hints))
 
 
 def _unwrap(tokens: list[_Tok]) -> tuple[int, int]:
@@ -890,21 +1014,26 @@ def _echoed(formula: Formula) -> Formula:
 
 def _read(tokens: list[_Tok], start: int, stop: int, src: str, resolver: NameResolver, hits: set,
           limits: Limits) -> Formula:
-    cell = _translate(tokens, start, stop, src, limits)
+    letters = frozenset(n for n in ("e", "E") if resolver.lookup(n) is not None)
+    cell = _translate(tokens, start, stop, src, limits, letters)
     try:
         formula = resolver.parse(cell.plain, hits)
     except FormulaError as exc:
-        raise _fail(exc.message, cell.column(exc.column)) from None
+        col = cell.column(exc.column)
+        message, col = cell.hint(col) or (exc.message, col)
+        raise _fail(message, col) from None
     written = src[tokens[start].col - 1:tokens[stop - 1].end]
     return _echoed(formula) if str(formula) != written.strip() else formula
 
 
-def translate(text: str, *, limits: Limits = ENTRY_LIMITS) -> str:
+def translate(text: str, *, limits: Limits = ENTRY_LIMITS, letters: frozenset = frozenset()) -> str:
     """The plain-syntax text a LaTeX formula is read as (``\\cos\\theta_1`` -> ``cos(theta1)``),
-    before names are resolved; refuses with a FormulaError what it cannot read."""
+    before names are resolved; refuses with a FormulaError what it cannot read. ``letters`` are
+    those of e and E that the problem has as names: ``e^{x}`` is ``exp(x)`` unless e is one, and
+    ``E`` is refused (it is not Euler's number in LaTeX) unless it is one."""
     tokens = _tokenize(text, limits)
     start, stop = _unwrap(tokens)
-    return _translate(tokens, start, stop, text, limits).plain
+    return _translate(tokens, start, stop, text, limits, letters).plain
 
 
 def read_latex_entry(text: str, resolver: NameResolver, hits: set, *, limits: Limits = ENTRY_LIMITS) -> Formula:
