@@ -395,7 +395,7 @@ def test_invalid_problem_file(tmp_path):
     text = (PROBLEMS / "seed-q2-pr.yaml").read_text(encoding="utf-8").replace("alpha: 90deg", "alpha: [1, 2]")
     path = write(tmp_path, "bad.yaml", text)
     line = assert_one_line_error(run("solve", path))
-    assert line == f"Error: {path}: joints[1].alpha: expected a number, an expression or '90deg', got [1, 2]"
+    assert line == f"Error: {path}: joints[2].alpha (joint 2): expected a number, an expression or '90deg', got [1, 2]"
 
 
 def test_problem_with_several_errors_lists_them_all(tmp_path):
@@ -406,8 +406,8 @@ def test_problem_with_several_errors_lists_them_all(tmp_path):
     assert_clean_exit(result, 2)
     lines = result.stderr.strip().splitlines()
     assert lines[0] == "Error: 2 errors:"
-    assert lines[1].strip().startswith(f"{path}: joints[1].alpha: ")
-    assert lines[2].strip().startswith(f"{path}: questions[0].ask: ") and "did you mean 'mass_matrix'" in lines[2]
+    assert lines[1].strip().startswith(f"{path}: joints[2].alpha (joint 2): ")
+    assert lines[2].strip().startswith(f"{path}: questions[1].ask (question 1): ") and "did you mean 'mass_matrix'" in lines[2]
 
 
 def test_problem_file_that_is_not_yaml(tmp_path):

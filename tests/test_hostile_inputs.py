@@ -98,7 +98,7 @@ def test_a_date_where_an_entry_is_expected_makes_only_that_entry_unreadable(tmp_
     ("notes: !!set {a}", "notes", 8, "the YAML tag !!set is not allowed"),
     ("notes: !!omap [a: 1]", "notes", 8, "the YAML tag !!omap is not allowed"),
     ("notes: !local x", "notes", 8, "the YAML tag !local is not allowed"),
-    ("notes: [1, !!python/object:os.system x]", "notes[1]", 12, "YAML tags such as !!python/... are not allowed"),
+    ("notes: [1, !!python/object:os.system x]", "notes[2]", 12, "YAML tags such as !!python/... are not allowed"),  # item 2, from 1
 ])
 def test_yaml_oddities_are_located_exit_2_errors(loader, tmp_path, line, path, column, phrase):
     result = check(tmp_path, Q2_ANSWERS + line + "\n")
@@ -110,7 +110,8 @@ def test_yaml_oddities_are_located_exit_2_errors(loader, tmp_path, line, path, c
 
 def test_a_huge_integer_inside_an_answer_is_located_at_its_entry(loader, tmp_path):
     text = Q2_ANSWERS.replace("[0, Izz2]", "[0, " + "9" * 5000 + "]")
-    assert_one_line_error(check(tmp_path, text), "sub.yaml: answers.M[1][1]: invalid YAML: line 3, column 27: an integer of 5,000")
+    # M's row 2, column 2 (M[2,2]): YAML paths count from 1, as entries do
+    assert_one_line_error(check(tmp_path, text), "sub.yaml: answers.M[2][2]: invalid YAML: line 3, column 27: an integer of 5,000")
 
 
 def test_integers_of_ordinary_length_are_still_numbers(loader):

@@ -124,10 +124,10 @@ def test_every_bundled_problem_still_loads(name):
 
 
 def test_alpha_given_as_bare_180_is_refused_with_deg_hint():
-    error = refused(edit(RR, "alpha: 0, a: l1", "alpha: 180, a: l1"), "joints[1].alpha",
+    error = refused(edit(RR, "alpha: 0, a: l1", "alpha: 180, a: l1"), "joints[2].alpha (joint 2)",
                     "write 180deg (or pi); a bare number is read as radians")
     assert str(error) == (
-        f"{SOURCE}: joints[1].alpha: 180 is almost certainly degrees: write 180deg (or pi); a bare number is read as radians"
+        f"{SOURCE}: joints[2].alpha (joint 2): 180 is almost certainly degrees: write 180deg (or pi); a bare number is read as radians"
     )
 
 
@@ -137,42 +137,42 @@ def test_alpha_given_as_bare_180_is_refused_with_deg_hint():
 ])
 def test_alpha_given_as_a_bare_common_angle_is_refused_with_deg_hint(value, pi_form):
     bare = value.strip("'")
-    refused(edit(RR, "alpha: 0, a: l1", f"alpha: {value}, a: l1"), "joints[1].alpha",
+    refused(edit(RR, "alpha: 0, a: l1", f"alpha: {value}, a: l1"), "joints[2].alpha (joint 2)",
             f"{bare} is almost certainly degrees: write {bare}deg (or {pi_form}); a bare number is read as radians")
 
 
 def test_alpha_beyond_two_pi_is_refused_without_a_pi_form_when_there_is_no_simple_one():
-    error = refused(edit(RR, "alpha: 0, a: l1", "alpha: 57.3, a: l1"), "joints[1].alpha",
+    error = refused(edit(RR, "alpha: 0, a: l1", "alpha: 57.3, a: l1"), "joints[2].alpha (joint 2)",
                     "57.3 is almost certainly degrees: write 57.3deg; a bare number is read as radians")
     assert "(or" not in str(error)
-    refused(edit(RR, "alpha: 0, a: l1", "alpha: 6.3, a: l1"), "joints[1].alpha", "write 6.3deg")
+    refused(edit(RR, "alpha: 0, a: l1", "alpha: 6.3, a: l1"), "joints[2].alpha (joint 2)", "write 6.3deg")
 
 
 def test_prismatic_theta_given_as_bare_90_is_refused_with_deg_hint():
-    refused(edit(PR, "d: d1, theta: 0", "d: d1, theta: 90"), "joints[0].theta",
+    refused(edit(PR, "d: d1, theta: 0", "d: d1, theta: 90"), "joints[1].theta (joint 1)",
             "90 is almost certainly degrees: write 90deg (or pi/2); a bare number is read as radians")
 
 
 def test_revolute_theta_offset_in_bare_degrees_is_refused_with_deg_hint():
-    refused(edit(RR, "theta: theta2}", "theta: theta2 - 90}"), "joints[1].theta",
+    refused(edit(RR, "theta: theta2}", "theta: theta2 - 90}"), "joints[2].theta (joint 2)",
             "the offset -90 is almost certainly degrees: write theta2 - 90deg (or theta2 - pi/2); "
             "a bare number is read as radians")
-    refused(edit(RR, "theta: theta2}", "theta: 180 + theta2}"), "joints[1].theta",
+    refused(edit(RR, "theta: theta2}", "theta: 180 + theta2}"), "joints[2].theta (joint 2)",
             "the offset 180 is almost certainly degrees: write theta2 + 180deg (or theta2 + pi)")
 
 
 def test_bare_degrees_are_refused_in_the_standard_convention_too():
     text = edit(RR, "id: rr\n", "id: rr\nconvention: standard\n")
-    refused(edit(text, "alpha: 0, a: l1", "alpha: -90, a: l1"), "joints[1].alpha", "write -90deg (or -pi/2)")
+    refused(edit(text, "alpha: 0, a: l1", "alpha: -90, a: l1"), "joints[2].alpha (joint 2)", "write -90deg (or -pi/2)")
 
 
 def test_bare_degree_complaints_are_gathered_with_the_other_entry_complaints():
     text = edit(RR, "alpha: 0, a: 0", "alpha: 90, a: 0")
     text = edit(text, "theta: theta2}", "theta: theta2 + 45}")
     text = edit(text, "points: 4", "points: -4")
-    error = refused(text, "joints[0].alpha", "write 90deg", count=3)
+    error = refused(text, "joints[1].alpha (joint 1)", "write 90deg", count=3)
     paths = {format_path(c.path) for c in error.complaints}
-    assert paths == {"joints[0].alpha", "joints[1].theta", "questions[0].points"}
+    assert paths == {"joints[1].alpha (joint 1)", "joints[2].theta (joint 2)", "questions[1].points (question 1)"}
 
 
 @pytest.mark.parametrize("alpha, theta2", [
@@ -200,32 +200,32 @@ def test_a_revolute_theta_offset_with_a_parameter_is_not_judged():
 
 def test_undeclared_symbol_is_refused_with_did_you_mean_when_there_is_a_parameters_section():
     text = edit(RR, "com: [l2, 0, 0]", "com: [L2, 0, 0]")
-    error = refused(text, "links[1].com[0]", "'L2' is not declared under parameters; did you mean 'l2'?", count=2)
+    error = refused(text, "links[2].com[1] (link 2)", "'L2' is not declared under parameters; did you mean 'l2'?", count=2)
     # the declared l2 is now unused, and said so: both complaints come together
     assert "declared but used nowhere" in str(error) and f"{SOURCE}: parameters.l2: " in str(error)
 
 
 def test_undeclared_symbol_in_a_dh_entry_is_refused_at_its_path():
     text = edit(RR, "a: l1, d: 0", "a: l1, d: h2")
-    refused(text, "joints[1].d", "'h2' is not declared under parameters; declare it there (declared: g, l1, l2, m1, m2)")
+    refused(text, "joints[2].d (joint 2)", "'h2' is not declared under parameters; declare it there (declared: g, l1, l2, m1, m2)")
 
 
 def test_undeclared_symbol_close_to_a_declared_one_gets_the_close_one_as_hint():
     text = edit(RR, "gravity: [0, -g, 0]", "gravity: [0, -grv, 0]")
     text = edit(text, "  g: {positive: true, sample: [9, 10]}\n", "  grav: {positive: true, sample: [9, 10]}\n")
-    refused(text, "gravity[1]", "'grv' is not declared under parameters; did you mean 'grav'?", count=2)
+    refused(text, "gravity[2]", "'grv' is not declared under parameters; did you mean 'grav'?", count=2)
 
 
 def test_undeclared_symbol_is_reported_once_at_its_first_use():
     text = edit(RR, "com: [l1, 0, 0]", "com: [r1, 0, 0]")
     text = edit(text, "com: [l2, 0, 0]", "com: [l2, r1, 0]")
-    error = refused(text, "links[0].com[0]", "'r1' is not declared under parameters")
+    error = refused(text, "links[1].com[1] (link 1)", "'r1' is not declared under parameters")
     assert len([c for c in error.complaints if "'r1'" in c.message]) == 1
 
 
 def test_an_empty_parameters_section_requires_every_symbol_to_be_declared():
     text = "id: one\nparameters: {}\n" + RR.split("g: {positive: true, sample: [9, 10]}\n", 1)[1]
-    error = refused(text, "joints[1].a", "'l1' is not declared under parameters; declare it there (none is declared)",
+    error = refused(text, "joints[2].a (joint 2)", "'l1' is not declared under parameters; declare it there (none is declared)",
                     count=None)
     assert {c.message.split("'")[1] for c in error.complaints} == {"l1", "l2", "m1", "m2", "g"}
 
@@ -255,7 +255,7 @@ def test_joint_variables_time_pi_and_degrees_need_no_declaration():
 
 
 def test_a_rate_name_is_reported_as_reserved_not_as_undeclared():
-    refused(edit(RR, "mass: m1,", "mass: theta1_dot,"), "links[0].mass", "'theta1_dot' is reserved for a joint rate",
+    refused(edit(RR, "mass: m1,", "mass: theta1_dot,"), "links[1].mass (link 1)", "'theta1_dot' is reserved for a joint rate",
             count=2)  # and m1, declared, is now unused
 
 
@@ -263,7 +263,7 @@ def test_a_rate_name_is_reported_as_reserved_not_as_undeclared():
 
 
 def test_prismatic_theta_using_theta3_is_refused_with_did_you_mean_revolute():
-    error = refused(edit(RRP, "d: d3, theta: 0", "d: d3, theta: theta3"), "joints[2].theta",
+    error = refused(edit(RRP, "d: d3, theta: 0", "d: d3, theta: theta3"), "joints[3].theta (joint 3)",
                     "joint 3 is prismatic: its theta must be constant; did you mean type: revolute?",
                     "'theta3' looks like a joint variable")
     assert "not declared" not in str(error)
@@ -271,39 +271,39 @@ def test_prismatic_theta_using_theta3_is_refused_with_did_you_mean_revolute():
 
 def test_prismatic_theta_using_q3_is_refused_even_without_a_parameters_section():
     text = edit(RRP, "parameters:\n  l1: {positive: true}\n  l2: {positive: true}\n", "")
-    refused(edit(text, "d: d3, theta: 0", "d: d3, theta: q3 + 90deg"), "joints[2].theta",
+    refused(edit(text, "d: d3, theta: 0", "d: d3, theta: q3 + 90deg"), "joints[3].theta (joint 3)",
             "joint 3 is prismatic: its theta must be constant; did you mean type: revolute?")
 
 
 def test_a_revolute_row_typed_prismatic_is_refused_with_did_you_mean_revolute():
     text = edit(RRP, "{type: prismatic, variable: d3, alpha: 0, a: l2, d: d3, theta: 0}",
                 "{type: prismatic, variable: theta3, alpha: 0, a: l2, d: 0, theta: theta3}")
-    error = refused(text, "joints[2].theta",
+    error = refused(text, "joints[3].theta (joint 3)",
                     "joint 3 is prismatic: its theta must be constant; did you mean type: revolute?",
                     "'theta3' is its own variable", count=2)
     assert "a prismatic joint's d must contain its variable 'theta3'" in str(error)
 
 
 def test_prismatic_theta_using_another_joints_variable_is_refused():
-    refused(edit(RRP, "d: d3, theta: 0", "d: d3, theta: theta2"), "joints[2].theta",
+    refused(edit(RRP, "d: d3, theta: 0", "d: d3, theta: theta2"), "joints[3].theta (joint 3)",
             "joint 3 is prismatic: its theta must be constant; did you mean type: revolute?",
             "'theta2' is joint 2's variable")
 
 
 def test_revolute_d_using_another_joints_variable_is_refused_with_did_you_mean_prismatic():
-    refused(edit(PR, "a: 0, d: 0, theta: theta2", "a: 0, d: d1, theta: theta2"), "joints[1].d",
+    refused(edit(PR, "a: 0, d: 0, theta: theta2", "a: 0, d: d1, theta: theta2"), "joints[2].d (joint 2)",
             "joint 2 is revolute: its d must be constant; did you mean type: prismatic?", "'d1' is joint 1's variable")
 
 
 def test_revolute_d_using_its_own_variable_is_refused_with_did_you_mean_prismatic():
-    refused(edit(RR, "a: l1, d: 0, theta: theta2", "a: l1, d: theta2, theta: theta2"), "joints[1].d",
+    refused(edit(RR, "a: l1, d: 0, theta: theta2", "a: l1, d: theta2, theta: theta2"), "joints[2].d (joint 2)",
             "joint 2 is revolute: its d must be constant; did you mean type: prismatic?")
 
 
 def test_revolute_a_and_alpha_using_a_joint_variable_name_are_refused():
-    refused(edit(RR, "alpha: 0, a: 0, d: 0", "alpha: 0, a: q2, d: 0"), "joints[0].a",
+    refused(edit(RR, "alpha: 0, a: 0, d: 0", "alpha: 0, a: q2, d: 0"), "joints[1].a (joint 1)",
             "joint 1 is revolute: its a must be constant ('q2' looks like a joint variable); only its theta moves")
-    refused(edit(RR, "alpha: 0, a: l1", "alpha: theta1, a: l1"), "joints[1].alpha",
+    refused(edit(RR, "alpha: 0, a: l1", "alpha: theta1, a: l1"), "joints[2].alpha (joint 2)",
             "joint 2 is revolute: its alpha must be constant ('theta1' is joint 1's variable)")
 
 
@@ -364,7 +364,7 @@ def test_check_with_a_broken_problem_reports_its_own_errors_not_a_swap(tmp_path)
     bad.write_text((PROBLEMS / "seed-q2-pr.yaml").read_text(encoding="utf-8").replace("alpha: 90deg", "alpha: 90"),
                    encoding="utf-8")
     line = one_line_error(run("check", str(bad), str(SOLUTIONS / "seed-q2-pr.yaml")))
-    assert "swap" not in line and f"{bad}: joints[1].alpha: 90 is almost certainly degrees" in line
+    assert "swap" not in line and f"{bad}: joints[2].alpha (joint 2): 90 is almost certainly degrees" in line
 
 
 def test_check_with_a_missing_problem_reports_the_missing_file_not_a_swap(tmp_path):

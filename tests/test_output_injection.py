@@ -179,7 +179,7 @@ def test_student_key_with_a_code_fence_cannot_escape_the_feedback_report(hostile
     seen = markdown_outside_code(md)
     assert [line for line in seen if line.startswith("#")] == ["# Feedback for ada", f"## {PID}"]  # no fake heading
     assert not any("Total: 100" in line for line in seen)
-    assert not any(unescaped(line, "<>[]") for line in seen), seen
+    assert not any(unescaped(line, "<[]") for line in seen), seen  # > means something only at a line start
     assert sum(1 for line in md.splitlines() if "Total:" in line and "100" not in line) == 1
     # the report itself is one code block, shown literally, the claim on one line of it
     block = md.split(f"## {PID}\n\n", 1)[1]
@@ -202,10 +202,11 @@ def test_file_names_are_shown_literally_in_markdown(hostile):
     feedback = {f.name: f.read_text(encoding="utf-8") for f in (out / "feedback").glob("*.md")}
     for name, md in [("summary.md", summary_md), *feedback.items()]:
         for line in markdown_outside_code(md):
-            assert not unescaped(line, "<>[]`"), (name, line)
+            assert not unescaped(line, "<[]`"), (name, line)
+            assert not re.match(r" {0,3}(?:[-+*] +)?>", line), (name, line)  # no block quote
             assert UNSAFE.search(line) is None, (name, line)
     image = "![t](https:__evil.example_x.png)"
-    assert f"# Feedback for {markdown(image)}" in next(md for md in feedback.values() if md.startswith("# Feedback for \\!"))
+    assert f"# Feedback for {markdown(image)}" in next(md for md in feedback.values() if md.startswith("# Feedback for !\\["))
     assert markdown("ben/[l](x) <b>notes `x`.txt") in feedback["ben.md"]
     assert markdown("ben/[l](x) <b>notes `x`.txt") in summary_md
 
@@ -220,10 +221,11 @@ def test_answers_echoed_in_feedback_stay_inside_the_report(hostile):
     assert body[-1] == fence and len(fence) > max(len(run) for run in re.findall("`+", "\n".join(body[:-1])))
 
 
-def test_markdown_escapes_every_character_with_a_meaning():
-    special = "\\`*_{}[]<>()#+-.!|&~"
-    assert markdown(special) == "".join("\\" + ch for ch in special)
-    assert markdown("a\nb\x1b") == "a\\\\nb\\\\x1b"  # newlines and escapes shown, visibly
+def test_markdown_escapes_every_character_with_a_meaning_where_it_has_one():
+    assert markdown("`*[]<|~$") == "".join("\\" + ch for ch in "`*[]<|~$")  # markup anywhere in a line
+    assert markdown("craig-6.7 (a > b) {x} #3") == "craig-6.7 (a > b) {x} #3"  # markup nowhere here
+    assert markdown("> - x") == "\\> - x" and markdown("# x") == "\\# x"  # markup at a line start only
+    assert markdown("a\nb\x1b") == "a\\nb\\x1b"  # newlines and escapes shown, visibly (tests/test_markdown_escaping.py renders them)
     assert code_span("student: a`b") == "``student: a`b``"
     assert code_span("``x") == "``` ``x ```"
     assert code_block("a\n````\nb") == ["`````", "a\n````\nb", "`````"]
@@ -248,7 +250,7 @@ def test_summary_and_feedback_escape_every_student_string_of_a_record():
         assert [line for line in seen if re.match(r" {0,3}#", line)] in (["# Feedback for " + markdown(evil), f"## {PID}"],
                                                                           ["# Class summary"] + [l for l in seen if l.startswith("## ")])
         assert not any(re.match(r" {0,3}(?:[-+*]|\d+[.)]) ", line) and "999" in line[:4] for line in seen)
-        assert not any(unescaped(line, "<>[]`") for line in seen), md
+        assert not any(unescaped(line, "<[]`") for line in seen), md
         assert UNSAFE.search(md) is None
     xml = junit_xml([record], layout)
     ET.fromstring(xml.split("\n", 1)[1])

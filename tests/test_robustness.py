@@ -114,7 +114,7 @@ def test_undefined_constants_in_a_problem_are_refused(value):
         "id: x\njoints: [{type: R, variable: q1, alpha: 0, a: '" + value + "', d: 0, theta: q1}]\n"
         "links: [{mass: 1, com: [1, 0, 0], inertia: 0}]\nquestions: [{id: M, ask: mass_matrix}]\n"
     )
-    with pytest.raises(SpecError, match=r"joints\[0\]\.a: expected a finite real number"):
+    with pytest.raises(SpecError, match=r"joints\[1\]\.a \(joint 1\): expected a finite real number"):
         ProblemSpec.from_text(text, source="x.yaml")
 
 

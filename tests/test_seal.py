@@ -471,19 +471,19 @@ def _set(*keys, value):
 
 EDITS = {
     # name: (edit, raw tokens, the field path the error names)
-    "points-nan": (_set("questions", 0, "points", value="@x@"), {"@x@": "NaN"}, "questions[0].points"),
-    "points-overflow": (_set("questions", 0, "points", value="@x@"), {"@x@": "1e400"}, "questions[0].points"),
-    "points-negative": (_set("questions", 0, "points", value=-5), None, "questions[0].points"),
-    "sample-nan": (_set("symbols", "parameters", 0, "sample", value=["@x@", 1.0]), {"@x@": "NaN"}, "symbols.parameters[0].sample[0]"),
-    "sample-reversed": (_set("symbols", "parameters", 0, "sample", value=[2.0, 1.0]), None, "symbols.parameters[0].sample"),
-    "mistake-code": (_set("questions", 2, "alternatives", 0, "code", value="rm -rf"), None, "questions[2].alternatives[0].code"),
+    "points-nan": (_set("questions", 0, "points", value="@x@"), {"@x@": "NaN"}, "questions[1].points (question 1)"),
+    "points-overflow": (_set("questions", 0, "points", value="@x@"), {"@x@": "1e400"}, "questions[1].points (question 1)"),
+    "points-negative": (_set("questions", 0, "points", value=-5), None, "questions[1].points (question 1)"),
+    "sample-nan": (_set("symbols", "parameters", 0, "sample", value=["@x@", 1.0]), {"@x@": "NaN"}, "symbols.parameters[1].sample[1]"),
+    "sample-reversed": (_set("symbols", "parameters", 0, "sample", value=[2.0, 1.0]), None, "symbols.parameters[1].sample"),
+    "mistake-code": (_set("questions", 2, "alternatives", 0, "code", value="rm -rf"), None, "questions[3].alternatives[1].code (question 3)"),
     "title-huge": (_set("problem", "title", value="x" * 100_000), None, "problem.title"),
-    "shape": (_set("questions", 0, "shape", value=[3, 3]), None, "questions[0].values.shape"),
+    "shape": (_set("questions", 0, "shape", value=[3, 3]), None, "questions[1].values.shape (question 1)"),
     "values-inf": (lambda d: d["questions"][0].update(values=packmod._b64(np.full((packmod.POINTS, 2, 2), np.inf))),
-                   None, "questions[0].values"),
+                   None, "questions[1].values (question 1)"),
     "points-values-nan": (lambda d: d["points"].update(values=packmod._b64(np.full(
         (len(d["points"]["names"]), packmod.POINTS), np.nan))), None, "points.values"),
-    "digits": (_set("questions", 0, "precise", 0, 0, value=["1e5000"] * packmod.POINTS), None, "questions[0].precise[0][0][0]"),
+    "digits": (_set("questions", 0, "precise", 0, 0, value=["1e5000"] * packmod.POINTS), None, "questions[1].precise[1][1][1] (question 1)"),
 }
 
 

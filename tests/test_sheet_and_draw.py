@@ -14,7 +14,7 @@ import os
 import re
 import shutil
 import subprocess
-from fractions import Fraction
+from decimal import Decimal
 
 import numpy as np
 import pytest
@@ -246,9 +246,9 @@ def test_sheet_has_the_dh_table_rows_in_order_with_craigs_column_names():
     rows = md_table(md_sheet(PUMA3), "i")
     assert rows[0] == ["i", "α<sub>i−1</sub>", "a<sub>i−1</sub>", "d<sub>i</sub>", "θ<sub>i</sub>", "joint"]
     assert rows[2:] == [
-        ["1", "`0`", "`0`", "`0`", "`theta1`", "revolute \\(`theta1`\\)"],
-        ["2", "`-90°`", "`0`", "`0`", "`theta2`", "revolute \\(`theta2`\\)"],
-        ["3", "`0`", "`a2`", "`d3`", "`theta3`", "revolute \\(`theta3`\\)"],
+        ["1", "`0`", "`0`", "`0`", "`theta1`", "revolute (`theta1`)"],
+        ["2", "`-90°`", "`0`", "`0`", "`theta2`", "revolute (`theta2`)"],
+        ["3", "`0`", "`a2`", "`d3`", "`theta3`", "revolute (`theta3`)"],
     ]
     pr = md_table(md_sheet(PR), "i")
     assert pr[2][:5] == ["1", "`0`", "`0`", "`d1`", "`0`"] and "prismatic" in pr[2][5]
@@ -266,37 +266,37 @@ def test_sheet_numbers_the_questions_from_one_with_answer_keys_shapes_and_points
     text = md_sheet(CRAIG)
     numbered = [line for line in text.splitlines() if re.match(r"\d+\. ", line)]
     assert numbered == [
-        "1. mass matrix M\\(q\\) — answer `M` (2×2), 4 points\\.",
-        "2. velocity terms V\\(q, qd\\) — answer `V` (2×1), 3 points\\.",
-        "3. gravity terms G\\(q\\) — answer `G` (2×1), 3 points\\.",
-        "4. joint torques tau — answer `tau` (2×1), 2 points\\.",
-        "5. planar Jacobian 0J \\(rows X0, Y0\\) — answer `J` (2×2), 2 points\\.",
-        "6. Cartesian mass matrix M\\_x in frame \\{0\\}, rows v\\_x, v\\_y — answer `Mx` (2×2), 2 points\\.",
+        "1. mass matrix M(q) — answer `M` (2×2), 4 points.",
+        "2. velocity terms V(q, qd) — answer `V` (2×1), 3 points.",
+        "3. gravity terms G(q) — answer `G` (2×1), 3 points.",
+        "4. joint torques tau — answer `tau` (2×1), 2 points.",
+        "5. planar Jacobian 0J (rows X0, Y0) — answer `J` (2×2), 2 points.",
+        "6. Cartesian mass matrix M_x in frame {0}, rows v_x, v_y — answer `Mx` (2×2), 2 points.",
     ]
-    assert "Total: 16 points\\." in text
+    assert "Total: 16 points." in text
 
 
 def test_sheet_says_which_values_the_drawing_uses():
     craig = md_sheet(CRAIG, ["theta1=30deg"])
-    assert "The arm at `theta1 = 30°`, `theta2 = 0°`, drawn with `l1 = 1` \\(no sample range: 1\\)" in craig
-    assert md_table(craig, "symbol")[3] == ["`l1`", "—", "positive", "—", "`1` \\(no sample: 1\\)"]
+    assert "The arm at `theta1 = 30°`, `theta2 = 0°`, drawn with `l1 = 1` (no sample range: 1)" in craig
+    assert md_table(craig, "symbol")[3] == ["`l1`", "—", "positive", "—", "`1` (no sample: 1)"]
     puma = md_sheet(PUMA3)
-    assert "\\(the zero pose\\)" in puma
-    assert "`a2 = 0.4` \\(midpoint of its sample range \\[0\\.3, 0\\.5\\]\\)" in puma
-    assert "`d3 = 0.15` \\(midpoint of its sample range \\[0\\.1, 0\\.2\\]\\)" in puma
+    assert "(the zero pose)" in puma
+    assert "`a2 = 0.4` (midpoint of its sample range \\[0.3, 0.5\\])" in puma
+    assert "`d3 = 0.15` (midpoint of its sample range \\[0.1, 0.2\\])" in puma
 
 
 def test_sheet_lists_parameters_links_gravity_and_the_tool():
     text = md_sheet(PUMA3)
     params = {row[0]: row for row in md_table(text, "symbol")[2:]}
-    assert params["`g`"] == ["`g`", "—", "positive", "\\[9\\.7, 9\\.9\\]", "—"]
+    assert params["`g`"] == ["`g`", "—", "positive", "\\[9.7, 9.9\\]", "—"]
     links = md_table(text, "i | m<sub>i</sub>")
     assert links[4] == ["3", "`m3`", "`(0, -y3c, z3c)`", "`diag(Ixx3, Iyy3, Izz3)`"]
     assert "`(0, 0, -g)`" in text and "Tool point: the origin of frame {3}" in text
     craig = md_sheet(CRAIG)
-    assert "`0` \\(point mass\\)" in craig and "<sup>2</sup>P<sub>T</sub> \\= `(l2, 0, 0)`" in craig
+    assert "`0` (point mass)" in craig and "<sup>2</sup>P<sub>T</sub> = `(l2, 0, 0)`" in craig
     one_link = md_sheet(str(PROBLEMS / "seed-q1-one-link.yaml"))
-    assert "linear coefficient of theta1\\(t\\), rad/s" in one_link
+    assert "linear coefficient of theta1(t), rad/s" in one_link
     assert "Prescribed motion: `theta1(t) = b*t + c*t^2`" in one_link
 
 
@@ -309,6 +309,38 @@ def test_markdown_sheet_links_a_png_written_beside_it(tmp_path):
     assert result.exit_code == 0, result.output
     assert (tmp_path / "week 3" / "sheet.png").read_bytes().startswith(PNG)
     assert "![drawing of the arm with its frames](sheet.png)" in out.read_text(encoding="utf-8")
+
+
+def test_sheet_shows_the_numbers_of_a_problem_written_with_decimals_as_decimals(tmp_path):
+    """Every number of the PUMA 560's links and gravity, in every format, as the problem file writes it
+    (read here with yaml): 17.4 and 0.35, never 87/5 or 7/20."""
+    data = yaml.safe_load((PROBLEMS / "puma560.yaml").read_text(encoding="utf-8"))
+    problem = load(str(PROBLEMS / "puma560.yaml"))
+    md = render_sheet(problem, "md", drawing_values(problem), "sheet.png")
+    rows = md_table(md, "i | m<sub>i</sub>")[2:]
+    def number(x) -> str:  # the decimal as the file writes it (YAML's 0.00004 is the float 4e-05)
+        return format(Decimal(repr(x)), "f")
+
+    for k, link in enumerate(data["links"]):
+        assert rows[k][1] == f"`{number(link['mass'])}`"
+        assert rows[k][2] == "`(" + ", ".join(number(c) for c in link["com"]) + ")`"
+        assert rows[k][3] == "`diag(" + ", ".join(number(c) for c in link["inertia"]) + ")`"
+    assert "`(0, 0, -9.81)`" in md
+    assert not re.search(r"`[^`]*\d/\d[^`]*`", md)  # no fraction anywhere in the sheet's numbers
+    html = render_sheet(problem, "html", drawing_values(problem), "data:,")
+    assert "<code>diag(0, 0, 0.35)</code>" in html and "<code>17.4</code>" in html and not re.search(r"<code>[^<]*\d/\d", html)
+    tex = render_sheet(problem, "latex", drawing_values(problem), "arm.pdf")
+    assert "\\operatorname{diag}\\left(0, 0, 0.35\\right)" in tex and "$17.4$" in tex and "\\frac" not in tex
+
+
+def test_sheet_of_a_problem_written_with_fractions_keeps_them(tmp_path):
+    data = yaml.safe_load((PROBLEMS / "craig-6.7-planar-rr.yaml").read_text(encoding="utf-8"))
+    data["links"][0]["com"] = ["l1/2", 0, 0]  # a uniform rod's centre of mass, written as a fraction
+    path = tmp_path / "rod.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    problem = load(str(path))
+    md = render_sheet(problem, "md", drawing_values(problem), "sheet.png")
+    assert md_table(md, "i | m<sub>i</sub>")[2][2] == "`(l1/2, 0, 0)`"
 
 
 def test_html_sheet_is_self_contained_with_the_picture_embedded():
@@ -364,17 +396,23 @@ def hostile(tmp_path) -> ProblemSpec:
 
 
 def test_markdown_sheet_escapes_the_problems_strings(hostile):
+    import html as html_module
+
+    import cmarkgfm  # GitHub's own Markdown parser: the ground truth of what the sheet shows
+
     text = render_sheet(hostile, "md", drawing_values(hostile), "sheet.png")
     assert not re.search(r"(?<!\\)<", text.replace("<sub>", "").replace("</sub>", "").replace("<sup>", "").replace("</sup>", ""))
-    assert "\\<script\\>" in text
     escaped = markdown_text(HOSTILE)
     assert text.startswith(f"# {escaped}\n")
     assert text.count(escaped) == 4  # title, description, parameter description, question title
-    for piece in ("\\$x^2\\$", "\\#1", "a\\_b", "\\\\emph\\{c\\}", "\\&", "\\[x\\]", "\\|", "\\*b\\*", "\\`c\\`"):
-        assert piece in escaped, piece
-    headings = [line for line in text.splitlines() if line.startswith("#")]
-    assert all(not line.startswith("# not") for line in headings)
-    assert "\\# not a heading \\=\\=\\= \\- not a list" in text
+    rendered = cmarkgfm.github_flavored_markdown_to_html(text)
+    tags = set(re.findall(r"<([a-z0-9]+)", rendered))
+    assert tags <= {"h1", "h2", "p", "table", "thead", "tbody", "tr", "th", "td", "sub", "sup", "code", "ol", "li", "img"}, tags
+    title = re.search(r"<h1>(.*?)</h1>", rendered).group(1)
+    assert html_module.unescape(title) == HOSTILE  # shown exactly as written, no markup of its own
+    assert re.findall(r"<h[1-6]>", rendered).count("<h1>") == 1 and "not a heading" not in "".join(re.findall(r"<h2>.*?</h2>", rendered))
+    assert "<p># not a heading === - not a list</p>" in rendered  # the description's lines, one paragraph
+    assert "\\# not a heading === - not a list" in text  # a backslash only where a heading would open
 
 
 def test_html_sheet_escapes_the_problems_strings(hostile):
@@ -455,10 +493,10 @@ def test_sheet_for_a_student_shows_the_values_of_that_students_variant(tmp_path,
         text, result = _sheet_md(tmp_path, VARIED, "--student", student)
         assert result.exit_code == 0, result.output
         assert f"The version of student {markdown_text(student)}: `l1 = {l1}`, `l2 = {l2}`" in text
-        # a_1 of the DH table and the centres of mass are the student's numbers (written exactly: 0.55 or 11/20)
+        # a_1 of the DH table and the centres of mass are the student's numbers, as decimals like the values given
         a1 = re.search(r"^\| 2 \| `0` \| `([^`]+)` \| `0` \| `theta2` \|", text, re.MULTILINE).group(1)
         com = dict(re.findall(r"^\| ([12]) \| `m[12]` \| `\(([^,`]+), 0, 0\)` \|", text, re.MULTILINE))
-        assert [Fraction(a1), Fraction(com["1"]), Fraction(com["2"])] == [Fraction(l1), Fraction(l1), Fraction(l2)]
+        assert [a1, com["1"], com["2"]] == [l1, l1, l2]
         assert "`l1`" not in text.split("## Links")[1].split("## Drawing")[0]  # no symbol left for a varied length
         assert f"the version of student {student}: l1={l1} l2={l2}" in result.stderr
 

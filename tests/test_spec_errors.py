@@ -46,7 +46,7 @@ def one_link() -> dict:
 
 
 def two_link() -> dict:
-    """A valid planar RR arm with three questions (for frame numbers and questions[2])."""
+    """A valid planar RR arm with three questions (for frame numbers and questions[3], question 3)."""
     return {
         "id": "two-link",
         "joints": [
@@ -151,24 +151,24 @@ def test_the_base_problems_are_valid():
 CASES = [
     # _Builder.mapping: not a mapping
     ("row-not-a-mapping", one_link, lambda d: d["joints"].__setitem__(0, "theta1"),
-     "joints[0]", ["expected a mapping (a DH row with type, variable, alpha, a, d, theta)", "got 'theta1'"]),
+     "joints[1] (joint 1)", ["expected a mapping (a DH row with type, variable, alpha, a, d, theta)", "got 'theta1'"]),
     ("link-not-a-mapping", one_link, lambda d: d["links"].__setitem__(0, 5),
-     "links[0]", ["expected a mapping (a link with mass, com and inertia)", "got 5"]),
+     "links[1] (link 1)", ["expected a mapping (a link with mass, com and inertia)", "got 5"]),
     ("question-not-a-mapping", two_link, lambda d: d["questions"].__setitem__(2, "T"),
-     "questions[2]", ["expected a mapping (a question with id, ask and points)", "got 'T'"]),
+     "questions[3] (question 3)", ["expected a mapping (a question with id, ask and points)", "got 'T'"]),
     ("tool-not-a-mapping", one_link, top(tool=[0, 0, 0]),
      "tool", ["expected a mapping (the tool point)", "got [0, 0, 0]"]),
     ("parameter-attributes-not-a-mapping", one_link, top(parameters={"m1": 5}),
      "parameters.m1", ["expected a mapping (parameter attributes such as {positive: true, sample: [0.5, 2]})", "got 5"]),
     # _Builder.mapping: keys
     ("key-not-text", one_link, lambda d: d["joints"][0].update({1: 2}),
-     "joints[0]", ["keys must be text, got 1"]),
+     "joints[1] (joint 1)", ["keys must be text, got 1"]),
     ("unknown-joint-key-with-hint", one_link, joint0(alhpa=1),
-     "joints[0].alhpa", ["unknown key; did you mean 'alpha'", "(allowed: a, alpha, d, name, range, theta, type, variable)"]),
+     "joints[1].alhpa (joint 1)", ["unknown key; did you mean 'alpha'", "(allowed: a, alpha, d, name, range, theta, type, variable)"]),
     ("unknown-link-key-with-hint", one_link, link0(inertai=0),
-     "links[0].inertai", ["unknown key; did you mean 'inertia'"]),
+     "links[1].inertai (link 1)", ["unknown key; did you mean 'inertia'"]),
     ("unknown-question-key-with-hint", two_link, lambda d: d["questions"][2].update(point=1),
-     "questions[2].point", ["unknown key; did you mean 'points'"]),
+     "questions[3].point (question 3)", ["unknown key; did you mean 'points'"]),
     ("unknown-parameter-key-with-hint", one_link, top(parameters={"m1": {"positve": True}}),
      "parameters.m1.positve", ["unknown key; did you mean 'positive'"]),
     ("unknown-top-key-with-hint", one_link, top(joint=[]),
@@ -177,43 +177,43 @@ CASES = [
      "tool.positon", ["unknown key; did you mean 'position'", "(allowed: position)"]),
     # _Builder.formula
     ("alpha-is-a-list", one_link, joint0(alpha=[1, 2]),
-     "joints[0].alpha", ["expected a number, an expression or '90deg', got [1, 2]"]),
+     "joints[1].alpha (joint 1)", ["expected a number, an expression or '90deg', got [1, 2]"]),
     ("a-is-true", one_link, joint0(a=True),
-     "joints[0].a", ["expected a number or an expression, got true"]),
+     "joints[1].a (joint 1)", ["expected a number or an expression, got true"]),
     ("mass-is-null", one_link, link0(mass=None),
-     "links[0].mass", ["expected a number or an expression, got nothing"]),
+     "links[1].mass (link 1)", ["expected a number or an expression, got nothing"]),
     ("com-entry-is-a-mapping", one_link, link0(com=["l1", {"x": 1}, 0]),
-     "links[0].com[1]", ["expected a number or an expression, got {'x': 1}"]),
+     "links[1].com[2] (link 1)", ["expected a number or an expression, got {'x': 1}"]),
     ("d-is-infinite", one_link, joint0(d=float("inf")),
-     "joints[0].d", ["expected a finite number, got inf"]),
+     "joints[1].d (joint 1)", ["expected a finite number, got inf"]),
     ("d-is-nan", one_link, joint0(d=float("nan")),
-     "joints[0].d", ["expected a finite number, got nan"]),
+     "joints[1].d (joint 1)", ["expected a finite number, got nan"]),
     ("a-is-a-date", one_link, joint0(a=datetime.date(2024, 1, 1)),
-     "joints[0].a", ["expected a number or an expression: 2024-01-01 is a date or a time to YAML, not a formula"]),
+     "joints[1].a (joint 1)", ["expected a number or an expression: 2024-01-01 is a date or a time to YAML, not a formula"]),
     ("theta-is-binary", one_link, joint0(theta=b"\x00"),
-     "joints[0].theta", ["line 8, column 10: the YAML tag !!binary is not allowed"]),
+     "joints[1].theta (joint 1)", ["line 8, column 10: the YAML tag !!binary is not allowed"]),
     ("formula-does-not-parse", one_link, joint0(a="l1 +"),
-     "joints[0].a", ["expected a number or an expression: ", "unexpected end of the formula", "(column 5)"]),
+     "joints[1].a (joint 1)", ["expected a number or an expression: ", "unexpected end of the formula", "(column 5)"]),
     ("degrees-only-for-angles", one_link, joint0(a="90deg"),
-     "joints[0].a", ["expected a number or an expression: ", "degrees are not allowed here", "radians"]),
+     "joints[1].a (joint 1)", ["expected a number or an expression: ", "degrees are not allowed here", "radians"]),
     ("angle-does-not-parse", one_link, joint0(alpha="90 deg"),
-     "joints[0].alpha", ["expected a number, an expression or '90deg': ", "missing operator"]),
+     "joints[1].alpha (joint 1)", ["expected a number, an expression or '90deg': ", "missing operator"]),
     # _Builder.vector
     ("gravity-has-two-entries", one_link, top(gravity=[0, -9.81]),
      "gravity", ["expected the gravitational acceleration in {0}: a list of three numbers or expressions, got [0, -9.81]"]),
     ("com-is-a-name", one_link, link0(com="l1"),
-     "links[0].com", ["expected the centre of mass in frame {i}: a list of three numbers or expressions, got 'l1'"]),
+     "links[1].com (link 1)", ["expected the centre of mass in frame {i}: a list of three numbers or expressions, got 'l1'"]),
     ("tool-position-missing", one_link, top(tool={}),
      "tool.position", ["expected the tool point in frame {N}: a list of three numbers or expressions, got nothing"]),
     # _Builder.frame_index
     ("from-frame-too-high", two_link, lambda d: d["questions"][2].update({"from": 3}),
-     "questions[2].from", ["expected a frame number from 0 to 2, got 3"]),
+     "questions[3].from (question 3)", ["expected a frame number from 0 to 2, got 3"]),
     ("link-zero", one_link, question0(ask="com_velocity", link=0, frame=0),
-     "questions[0].link", ["expected a frame number from 1 to 1, got 0"]),
+     "questions[1].link (question 1)", ["expected a frame number from 1 to 1, got 0"]),
     ("frame-is-true", one_link, question0(ask="jacobian", frame=True),
-     "questions[0].frame", ["expected a frame number from 0 to 1, got true"]),
+     "questions[1].frame (question 1)", ["expected a frame number from 0 to 1, got true"]),
     ("to-frame-negative", two_link, lambda d: d["questions"][2].update(to=-1),
-     "questions[2].to", ["expected a frame number from 0 to 2, got -1"]),
+     "questions[3].to (question 3)", ["expected a frame number from 0 to 2, got -1"]),
     # build: top-level fields
     ("id-not-an-identifier", one_link, top(id="bad id!"),
      "id", ["expected an identifier (letters, digits, '-', '_', '.'), got 'bad id!'"]),
@@ -245,34 +245,34 @@ CASES = [
      "aliases.m1", ["'m1' is already a symbol of this problem"]),
     # joint()
     ("joint-type-unknown", one_link, joint0(type="rotary"),
-     "joints[0].type", ["expected 'revolute', 'prismatic', 'R' or 'P', got 'rotary'"]),
+     "joints[1].type (joint 1)", ["expected 'revolute', 'prismatic', 'R' or 'P', got 'rotary'"]),
     ("joint-type-missing", one_link, drop("joints", 0, "type"),
-     "joints[0].type", ["expected 'revolute', 'prismatic', 'R' or 'P', got nothing"]),
+     "joints[1].type (joint 1)", ["expected 'revolute', 'prismatic', 'R' or 'P', got nothing"]),
     ("joint-variable-is-t", one_link, joint0(variable="t", theta="t"),
-     "joints[0].variable", ["expected a symbol name such as theta1 or d1, got 't'"]),
+     "joints[1].variable (joint 1)", ["expected a symbol name such as theta1 or d1, got 't'"]),
     ("joint-variable-not-a-name", two_link, lambda d: d["joints"][1].update(variable="2x"),
-     "joints[1].variable", ["expected a symbol name such as theta2 or d2, got '2x'"]),
+     "joints[2].variable (joint 2)", ["expected a symbol name such as theta2 or d2, got '2x'"]),
     ("dh-entry-missing", one_link, drop("joints", 0, "d"),
-     "joints[0].d", ["missing; every DH row needs alpha, a, d and theta"]),
+     "joints[1].d (joint 1)", ["missing; every DH row needs alpha, a, d and theta"]),
     ("revolute-theta-without-variable", one_link, joint0(theta=0),
-     "joints[0].theta", ["a revolute joint's theta must contain its variable 'theta1', got '0'"]),
+     "joints[1].theta (joint 1)", ["a revolute joint's theta must contain its variable 'theta1', got '0'"]),
     ("prismatic-d-without-variable", one_link, joint0(type="prismatic", variable="d1", theta=0, d="l1"),
-     "joints[0].d", ["a prismatic joint's d must contain its variable 'd1', got 'l1'"]),
+     "joints[1].d (joint 1)", ["a prismatic joint's d must contain its variable 'd1', got 'l1'"]),
     ("variable-outside-its-entry", one_link, joint0(a="theta1"),
-     "joints[0].a", ["the joint variable 'theta1' may appear only in theta"]),
+     "joints[1].a (joint 1)", ["the joint variable 'theta1' may appear only in theta"]),
     # link() and inertia()
     ("link-entry-missing", one_link, drop("links", 0, "inertia"),
-     "links[0].inertia", ["missing; every link needs mass, com and inertia (0 for a point mass)"]),
+     "links[1].inertia (link 1)", ["missing; every link needs mass, com and inertia (0 for a point mass)"]),
     ("inertia-wrong-shape", one_link, link0(inertia=[1, 2]),
-     "links[0].inertia", ["expected 0 (a point mass), three diagonal moments [Ixx, Iyy, Izz] or a symmetric 3x3 list, got [1, 2]"]),
+     "links[1].inertia (link 1)", ["expected 0 (a point mass), three diagonal moments [Ixx, Iyy, Izz] or a symmetric 3x3 list, got [1, 2]"]),
     ("inertia-ragged", one_link, link0(inertia=[[1, 0, 0], [0, 1], [0, 0, 1]]),
-     "links[0].inertia", ["expected 0 (a point mass), three diagonal moments"]),
+     "links[1].inertia (link 1)", ["expected 0 (a point mass), three diagonal moments"]),
     ("inertia-true", one_link, link0(inertia=True),
-     "links[0].inertia", ["expected 0 (a point mass)", "got true"]),
+     "links[1].inertia (link 1)", ["expected 0 (a point mass)", "got true"]),
     ("diagonal-moment-bad", one_link, link0(inertia=[1, None, 2]),
-     "links[0].inertia[1]", ["expected a number or an expression, got nothing"]),
+     "links[1].inertia[2] (link 1)", ["expected a number or an expression, got nothing"]),
     ("tensor-entry-bad", one_link, link0(inertia=[[1, 0, 0], [0, 1, [2]], [0, 0, 1]]),
-     "links[0].inertia[1][2]", ["expected a number or an expression, got [2]"]),
+     "links[1].inertia[2][3] (link 1)", ["expected a number or an expression, got [2]"]),
     # parameters()
     ("parameters-not-a-mapping", one_link, top(parameters=["m1"]),
      "parameters", ["expected a mapping from symbol names to attributes, got ['m1']"]),
@@ -301,46 +301,46 @@ CASES = [
     ("questions-empty", one_link, top(questions=[]),
      "questions", ["expected a non-empty list of questions, got []"]),
     ("question-id-missing", one_link, drop("questions", 0, "id"),
-     "questions[0].id", ["expected an identifier, got nothing"]),
+     "questions[1].id (question 1)", ["expected an identifier, got nothing"]),
     ("question-id-with-space", one_link, question0(id="a b"),
-     "questions[0].id", ["expected an identifier, got 'a b'"]),
+     "questions[1].id (question 1)", ["expected an identifier, got 'a b'"]),
     ("question-id-duplicate", two_link, lambda d: d["questions"][2].update(id="M"),
-     "questions[2].id", ["duplicate question id 'M'"]),
+     "questions[3].id (question 3)", ["duplicate question id 'M'"]),
     ("ask-typo", two_link, lambda d: d["questions"][2].update(ask="transfrom"),
-     "questions[2].ask", ["expected one of mass_matrix, velocity_terms", "did you mean 'transform'", "got 'transfrom'"]),
+     "questions[3].ask (question 3)", ["expected one of mass_matrix, velocity_terms", "did you mean 'transform'", "got 'transfrom'"]),
     ("ask-missing", one_link, drop("questions", 0, "ask"),
-     "questions[0].ask", ["expected one of mass_matrix", "got nothing"]),
+     "questions[1].ask (question 1)", ["expected one of mass_matrix", "got nothing"]),
     ("required-key-missing", two_link, drop("questions", 2, "to"),
-     "questions[2].to", ["missing; 'transform' needs from, to"]),
+     "questions[3].to (question 3)", ["missing; 'transform' needs from, to"]),
     ("key-not-used", one_link, question0(frame=0),
-     "questions[0].frame", ["not used by 'mass_matrix'"]),
+     "questions[1].frame (question 1)", ["not used by 'mass_matrix'"]),
     ("points-negative", one_link, question0(points=-1),
-     "questions[0].points", ["expected a number of points >= 0, got -1"]),
+     "questions[1].points (question 1)", ["expected a number of points >= 0, got -1"]),
     ("points-text", one_link, question0(points="two"),
-     "questions[0].points", ["expected a number of points >= 0, got 'two'"]),
+     "questions[1].points (question 1)", ["expected a number of points >= 0, got 'two'"]),
     ("question-scoring", one_link, question0(scoring="half"),
-     "questions[0].scoring", ["expected one of per_entry, every_entry, all_or_nothing, got 'half'"]),
+     "questions[1].scoring (question 1)", ["expected one of per_entry, every_entry, all_or_nothing, got 'half'"]),
     ("rows-repeated", one_link, question0(ask="jacobian", frame=0, rows=[0, 0]),
-     "questions[0].rows", ["expected distinct rows named vx, vy, vz, wx, wy, wz (or numbered 0 to 5: 0-2 linear, 3-5 angular), got [0, 0]"]),
+     "questions[1].rows (question 1)", ["expected distinct rows named vx, vy, vz, wx, wy, wz (or numbered 0 to 5: 0-2 linear, 3-5 angular), got [0, 0]"]),
     ("rows-out-of-range", one_link, question0(ask="jacobian", frame=0, rows=[6]),
-     "questions[0].rows", ["expected distinct rows named vx", "got [6]"]),
+     "questions[1].rows (question 1)", ["expected distinct rows named vx", "got [6]"]),
     # robot(): names and the built robot
     ("symbol-not-a-valid-name", one_link, joint0(d="θ1"),
-     "joints[0].d", ["'θ1' is not a valid symbol name"]),
+     "joints[1].d (joint 1)", ["'θ1' is not a valid symbol name"]),
     ("rate-name-used-as-constant", one_link, link0(mass="theta1_dot"),
-     "links[0].mass", ["'theta1_dot' is reserved for a joint rate"]),
+     "links[1].mass (link 1)", ["'theta1_dot' is reserved for a joint rate"]),
     ("joint-variable-declared-as-parameter", one_link, top(parameters={"theta1": {}, "m1": {}, "l1": {}}),
      "parameters.theta1", ["'theta1' is a joint variable, not a constant parameter"]),
     ("time-outside-a-trajectory", one_link, link0(com=["t", 0, 0]),
-     "links[0].com[0]", ["'t' (time) may appear only in a trajectory"]),
+     "links[1].com[1] (link 1)", ["'t' (time) may appear only in a trajectory"]),
     ("theta-not-variable-plus-offset", one_link, joint0(theta="2*theta1"),
-     "joints[0].theta", ["expected theta1 plus a constant offset, got 2*theta1"]),
+     "joints[1].theta (joint 1)", ["expected theta1 plus a constant offset, got 2*theta1"]),
     ("theta-nonlinear", one_link, joint0(theta="sin(theta1)"),
-     "joints[0].theta", ["expected theta1 plus a constant offset, got sin(theta1)"]),
+     "joints[1].theta (joint 1)", ["expected theta1 plus a constant offset, got sin(theta1)"]),
     ("prismatic-d-squared", one_link, joint0(type="P", variable="d1", theta=0, d="d1**2"),
-     "joints[0].d", ["expected d1 plus a constant offset, got d1**2"]),
+     "joints[1].d (joint 1)", ["expected d1 plus a constant offset, got d1**2"]),
     ("inertia-not-symmetric", one_link, link0(inertia=[[1, 2, 0], [0, 1, 0], [0, 0, 1]]),
-     "links[0].inertia", ["an inertia tensor must be symmetric"]),
+     "links[1].inertia (link 1)", ["an inertia tensor must be symmetric"]),
     ("trajectory-of-joint-variables", two_link, top(trajectory={"theta1": "theta2*t"}),
      "trajectory.theta1", ["may appear only in joint 2's DH row"]),
 ]
@@ -362,7 +362,7 @@ def test_unknown_key_without_a_hint():
 
 
 def test_ask_without_a_hint():
-    error = assert_fails(mutate(one_link, question0(ask="banana")), "questions[0].ask", "expected one of", "got 'banana'")
+    error = assert_fails(mutate(one_link, question0(ask="banana")), "questions[1].ask (question 1)", "expected one of", "got 'banana'")
     assert "did you mean" not in str(error)
 
 
@@ -381,13 +381,13 @@ def test_question_lookup_names_the_known_ids():
 def test_str_of_one_complaint_is_one_line():
     with pytest.raises(SpecError) as info:
         build(mutate(one_link, joint0(alpha=[1, 2])))
-    assert str(info.value) == f"{SOURCE}: joints[0].alpha: expected a number, an expression or '90deg', got [1, 2]"
+    assert str(info.value) == f"{SOURCE}: joints[1].alpha (joint 1): expected a number, an expression or '90deg', got [1, 2]"
 
 
 def test_source_defaults_to_no_prefix_and_id_to_the_file_stem():
     with pytest.raises(SpecError) as info:
         ProblemSpec.from_text(dump(mutate(one_link, joint0(alpha=[1, 2]))))
-    assert str(info.value).startswith("joints[0].alpha: ")
+    assert str(info.value).startswith("joints[1].alpha (joint 1): ")
     assert build(mutate(one_link, drop("id"))).id == "bad"
 
 
@@ -412,10 +412,10 @@ def test_several_errors_are_reported_together():
     assert len(error.complaints) == 6, text
     assert text.splitlines()[0] == "6 errors:"
     assert len(text.splitlines()) == 7
-    for path in ("convention", "joints[0].alhpa", "joints[0].alpha", "links[1].mass", "questions[0].points", "questions[2].ask"):
+    for path in ("convention", "joints[1].alhpa (joint 1)", "joints[1].alpha (joint 1)", "links[2].mass (link 2)", "questions[1].points (question 1)", "questions[3].ask (question 3)"):
         complaint_line(error, path)
-    assert "did you mean 'alpha'" in complaint_line(error, "joints[0].alhpa")
-    assert "did you mean 'transform'" in complaint_line(error, "questions[2].ask")
+    assert "did you mean 'alpha'" in complaint_line(error, "joints[1].alhpa (joint 1)")
+    assert "did you mean 'transform'" in complaint_line(error, "questions[3].ask (question 3)")
     assert all(line.startswith(f"  {SOURCE}: ") for line in text.splitlines()[1:])
 
 
@@ -423,7 +423,7 @@ def test_several_name_errors_are_reported_together():
     data = mutate(one_link, both(link0(mass="theta1_dot", com=["t", 0, 0]), top(parameters={"theta1": {}})))
     with pytest.raises(SpecError) as info:
         build(data)
-    assert {format_path(c.path) for c in info.value.complaints} == {"links[0].mass", "links[0].com[0]", "parameters.theta1"}
+    assert {format_path(c.path) for c in info.value.complaints} == {"links[1].mass (link 1)", "links[1].com[1] (link 1)", "parameters.theta1"}
 
 
 def test_complaints_come_in_the_documented_rounds():
@@ -442,13 +442,13 @@ def test_complaints_come_in_the_documented_rounds():
             build(data)
         rounds.append({format_path(c.path) for c in info.value.complaints})
         fix(data)
-    assert rounds == [{"joints[0].alhpa"}, {"links[0].mass"}, {"links[0].inertia"}, {"aliases.B"}]
+    assert rounds == [{"joints[1].alhpa (joint 1)"}, {"links[1].mass (link 1)"}, {"links[1].inertia (link 1)"}, {"aliases.B"}]
     assert dict(build(data).aliases) == {"B": "m1"}
 
 
 def test_time_in_a_dh_entry_is_refused_even_with_a_trajectory():
     data = mutate(one_link, both(joint0(a="t"), top(trajectory={"theta1": "b*t"})))
-    assert_fails(data, "joints[0].a", "'t' (time) may appear only in a trajectory")
+    assert_fails(data, "joints[1].a (joint 1)", "'t' (time) may appear only in a trajectory")
 
 
 # --------------------------------------------------------------------------- yamlio.py: files and YAML

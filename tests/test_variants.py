@@ -331,7 +331,7 @@ def test_a_new_secret_regrades_every_student(varied, tmp_path):
     ({"vary": [0.5, 1.5], "step": 2}, "parameters.l1.step", "at most high - low"),
     ({"vary": [0, 1], "step": 1e-7}, "parameters.l1.step", "at most 1,000,000 are allowed"),
     ({"vary": ["30deg", "60deg"], "step": 0.1}, "parameters.l1.vary", "all in degrees"),
-    ({"vary": {"choices": ["l2", 1]}}, "parameters.l1.vary.choices[0]", "numbers only"),
+    ({"vary": {"choices": ["l2", 1]}}, "parameters.l1.vary.choices[1]", "numbers only"),
     ({"vary": "sometimes"}, "parameters.l1.vary", "expected vary: [low, high] with step:"),
 ])
 def test_vary_is_validated_with_located_errors(attrs, where, message):
@@ -439,9 +439,9 @@ def test_a_zero_answer_earns_nothing_on_a_numeric_question(tmp_path):
 
 
 @pytest.mark.parametrize("at, where, message", [
-    ({**REST, "theta_1": 0}, "questions[0].at.theta_1", "'theta_1' is not a symbol of this problem; did you mean 'theta1'?"),
-    ({**REST, "g": "m1"}, "questions[0].at.g", "numbers only"),
-    ({**REST, "g": "1/0"}, "questions[0].at.g", "finite"),
+    ({**REST, "theta_1": 0}, "questions[1].at.theta_1 (question 1)", "'theta_1' is not a symbol of this problem; did you mean 'theta1'?"),
+    ({**REST, "g": "m1"}, "questions[1].at.g (question 1)", "numbers only"),
+    ({**REST, "g": "1/0"}, "questions[1].at.g (question 1)", "finite"),
 ])
 def test_the_pose_is_validated(tmp_path, at, where, message):
     with pytest.raises(SpecError) as err:
@@ -454,18 +454,18 @@ def test_a_pose_missing_a_symbol_the_answer_depends_on_is_refused(tmp_path):
     path = numeric_problem(tmp_path, {"at": at})
     result = run("solve", str(path))
     assert result.exit_code == 2
-    assert "questions[0].at: question tau_at asks for numbers, but its value depends on g, which has no value there" in result.stderr
+    assert "questions[1].at (question 1): question tau_at asks for numbers, but its value depends on g, which has no value there" in result.stderr
 
 
 def test_a_tolerance_without_a_pose_is_refused():
     data = yaml.safe_load((PROBLEMS / f"{CRAIG_ID}.yaml").read_text())
     data["questions"][0]["tolerance"] = {"relative": 0.01}
-    with pytest.raises(SpecError, match=r"questions\[0\]\.tolerance: a tolerance is for a numeric question"):
+    with pytest.raises(SpecError, match=r"questions\[1\]\.tolerance \(question 1\): a tolerance is for a numeric question"):
         ProblemSpec.from_mapping(data)
 
 
 def test_a_varied_parameter_cannot_be_fixed_in_the_pose(tmp_path):
-    with pytest.raises(SpecError, match=r"questions\[0\]\.at\.l1: 'l1' varies per student"):
+    with pytest.raises(SpecError, match=r"questions\[1\]\.at\.l1 \(question 1\): 'l1' varies per student"):
         ProblemSpec.from_file(numeric_problem(tmp_path, {"at": REST}, varied=True))
 
 

@@ -142,4 +142,4 @@ def test_a_bad_joint_range_is_a_located_error(row, message):
     text = RP.replace("d: d2, theta: 0}", f"d: d2, theta: 0, {row}}}")
     with pytest.raises(SpecError) as info:
         ProblemSpec.from_text(text, source="rp-bad.yaml")
-    assert "joints[1].range" in str(info.value) and message in str(info.value)
+    assert "joints[2].range (joint 2)" in str(info.value) and message in str(info.value)

@@ -129,18 +129,18 @@ def test_a_rule_in_a_varied_problem_reads_in_each_students_numbers(tmp_path):
 
 
 @pytest.mark.parametrize("rule, where, message", [
-    ({"when": {"mistake": "gravity_sing"}, "say": "x"}, "questions[2].feedback[0].when.mistake", "did you mean 'gravity_sign'"),
-    ({"when": {"equals": "0", "entry": "G[3]"}, "say": "x"}, "questions[2].feedback[0].when.entry", "outside G (2x1); the entries are G[1] to G[2]"),
-    ({"when": {"equals": "0", "entry": "M[1,1]"}, "say": "x"}, "questions[2].feedback[0].when.entry", "names question 'M', but this rule is under question 'G'"),
-    ({"when": {"equals": "m3*g"}, "say": "x"}, "questions[2].feedback[0].when.equals", "expected a 2x1 answer"),
-    ({"when": {"equals": "m3*g", "entry": "G[1]"}, "say": "x"}, "questions[2].feedback[0].when.equals", "'m3' is not a symbol of this problem; did you mean 'm2'"),
-    ({"when": {"mistake": "gravity_sign"}}, "questions[2].feedback[0].say", "expected the text to show the student"),
-    ({"when": {"mistake": "gravity_sign"}, "say": "x", "points": 1, "credit": 0.5}, "questions[2].feedback[0].credit", "not both"),
-    ({"when": {"mistake": "gravity_sign"}, "say": "x", "points": 4}, "questions[2].feedback[0].points", "from 0 to the question's 3 points"),
-    ({"when": {"mistake": "gravity_sign"}, "say": "x", "credit": 1.5}, "questions[2].feedback[0].credit", "from 0 to 1"),
-    ({"when": {"mistake": "gravity_sign", "answer": "0"}, "say": "x"}, "questions[2].feedback[0].when", "give exactly one"),
-    ({"when": {"mistake": "gravity_sign"}, "mistake": "gravity_sign", "say": "x"}, "questions[2].feedback[0].mistake", "not both"),
-    ({"when": {"mistake": "gravity_sign"}, "say": "x", "colour": "red"}, "questions[2].feedback[0].colour", "unknown key"),
+    ({"when": {"mistake": "gravity_sing"}, "say": "x"}, "questions[3].feedback[1].when.mistake (question 3)", "did you mean 'gravity_sign'"),
+    ({"when": {"equals": "0", "entry": "G[3]"}, "say": "x"}, "questions[3].feedback[1].when.entry (question 3)", "outside G (2x1); the entries are G[1] to G[2]"),
+    ({"when": {"equals": "0", "entry": "M[1,1]"}, "say": "x"}, "questions[3].feedback[1].when.entry (question 3)", "names question 'M', but this rule is under question 'G'"),
+    ({"when": {"equals": "m3*g"}, "say": "x"}, "questions[3].feedback[1].when.equals (question 3)", "expected a 2x1 answer"),
+    ({"when": {"equals": "m3*g", "entry": "G[1]"}, "say": "x"}, "questions[3].feedback[1].when.equals (question 3)", "'m3' is not a symbol of this problem; did you mean 'm2'"),
+    ({"when": {"mistake": "gravity_sign"}}, "questions[3].feedback[1].say (question 3)", "expected the text to show the student"),
+    ({"when": {"mistake": "gravity_sign"}, "say": "x", "points": 1, "credit": 0.5}, "questions[3].feedback[1].credit (question 3)", "not both"),
+    ({"when": {"mistake": "gravity_sign"}, "say": "x", "points": 4}, "questions[3].feedback[1].points (question 3)", "from 0 to the question's 3 points"),
+    ({"when": {"mistake": "gravity_sign"}, "say": "x", "credit": 1.5}, "questions[3].feedback[1].credit (question 3)", "from 0 to 1"),
+    ({"when": {"mistake": "gravity_sign", "answer": "0"}, "say": "x"}, "questions[3].feedback[1].when (question 3)", "give exactly one"),
+    ({"when": {"mistake": "gravity_sign"}, "mistake": "gravity_sign", "say": "x"}, "questions[3].feedback[1].mistake (question 3)", "not both"),
+    ({"when": {"mistake": "gravity_sign"}, "say": "x", "colour": "red"}, "questions[3].feedback[1].colour (question 3)", "unknown key"),
 ])
 def test_rules_are_validated_with_located_errors(rule, where, message):
     data = craig_data()
@@ -194,8 +194,8 @@ def test_verify_runs_the_problems_tests(tmp_path):
     problem = with_tests(tmp_path, [KEY_TEST, FLIPPED_TEST])
     result = run("verify", str(problem))
     assert result.exit_code == 0, result.stdout
-    assert "PASS  test \"Craig's closed forms\" (tests[0])" in result.stdout
-    assert "PASS  test 'gravity flipped' (tests[1])" in result.stdout
+    assert "PASS  test \"Craig's closed forms\" (tests[1])" in result.stdout
+    assert "PASS  test 'gravity flipped' (tests[2])" in result.stdout
 
 
 def test_verify_names_a_failing_test_and_exits_1(tmp_path):
@@ -204,7 +204,7 @@ def test_verify_names_a_failing_test_and_exits_1(tmp_path):
     result = run("verify", str(problem))
     assert result.exit_code == 1
     line = next(line for line in result.stdout.splitlines() if "expects too much" in line)
-    assert line.startswith("  FAIL  test 'expects too much' (tests[1])")
+    assert line.startswith("  FAIL  test 'expects too much' (tests[2])")
     assert "G: expected correct, got incorrect [gravity_sign, sign_flipped], 0/3" in line
     assert "1 failed" in result.stdout
 
@@ -217,7 +217,7 @@ def test_a_test_can_expect_the_message_of_a_rule(tmp_path):
     result = run("verify", str(with_tests(tmp_path, [says, silent], data)))
     assert "PASS  test 'rule'" in result.stdout
     line = next(line for line in result.stdout.splitlines() if "'no rule'" in line)
-    assert line.startswith("  FAIL  test 'no rule' (tests[1])")
+    assert line.startswith("  FAIL  test 'no rule' (tests[2])")
     assert line.endswith("G: expected the feedback to say 'direction of g', got correct, 3/3")
 
 
@@ -228,7 +228,7 @@ def test_verify_runs_the_tests_on_every_sampled_version(tmp_path):
     assert result.exit_code == 0, result.stdout
     assert "5 students' versions" in result.stdout and "no course secret" in result.stdout
     assert "PASS  every version is a valid problem" in result.stdout
-    assert "(tests[0])" in result.stdout and "on 5 versions" in result.stdout
+    assert "(tests[1])" in result.stdout and "on 5 versions" in result.stdout
 
 
 def test_verify_with_the_course_secret_verifies_the_named_students(tmp_path):
@@ -262,7 +262,7 @@ def test_verify_reads_tests_from_a_file(tmp_path):
     problem = PROBLEMS / f"{CRAIG_ID}.yaml"
     tests = write(tmp_path, {"problem": CRAIG_ID, "tests": [FLIPPED_TEST]}, "tests.yaml")
     result = run("verify", str(problem), "--tests", str(tests))
-    assert result.exit_code == 0 and "PASS  test 'gravity flipped' (tests[0])" in result.stdout
+    assert result.exit_code == 0 and "PASS  test 'gravity flipped' (tests[1])" in result.stdout
     other = write(tmp_path, {"problem": "seed-q2-pr", "tests": [FLIPPED_TEST]}, "other.yaml")
     result = run("verify", str(problem), "--tests", str(other))
     assert result.exit_code == 2 and "these tests are for 'seed-q2-pr', not for 'craig-6.7-planar-rr'" in result.stderr
@@ -278,12 +278,12 @@ def test_verify_fails_a_problem_that_does_not_load(tmp_path):
 
 
 @pytest.mark.parametrize("test, where, message", [
-    ({"answers": {"G": CRAIG_G}, "expect": {"Q": "correct"}}, "tests[0].expect.Q", "no question 'Q'"),
-    ({"answers": {"g": CRAIG_G}, "expect": {"G": "correct"}}, "tests[0].answers.g", "did you mean 'G'"),
-    ({"answers": {"G": CRAIG_G}, "expect": {"G": "corect"}}, "tests[0].expect.G", "did you mean 'correct'"),
-    ({"answers": {"G": CRAIG_G}, "expect": {"G": {"mistakes": ["gravity"]}}}, "tests[0].expect.G.mistakes[0]", "unknown mistake code"),
-    ({"answers": {"G": CRAIG_G}}, "tests[0]", "a test needs expect:"),
-    ({"answers": {"G": CRAIG_G}, "expect": {"G": {"score": 5}}}, "tests[0].expect.G.score", "from 0 to the question's 3 points"),
+    ({"answers": {"G": CRAIG_G}, "expect": {"Q": "correct"}}, "tests[1].expect.Q (test 1)", "no question 'Q'"),
+    ({"answers": {"g": CRAIG_G}, "expect": {"G": "correct"}}, "tests[1].answers.g (test 1)", "did you mean 'G'"),
+    ({"answers": {"G": CRAIG_G}, "expect": {"G": "corect"}}, "tests[1].expect.G (test 1)", "did you mean 'correct'"),
+    ({"answers": {"G": CRAIG_G}, "expect": {"G": {"mistakes": ["gravity"]}}}, "tests[1].expect.G.mistakes[1] (test 1)", "unknown mistake code"),
+    ({"answers": {"G": CRAIG_G}}, "tests[1] (test 1)", "a test needs expect:"),
+    ({"answers": {"G": CRAIG_G}, "expect": {"G": {"score": 5}}}, "tests[1].expect.G.score (test 1)", "from 0 to the question's 3 points"),
 ])
 def test_tests_are_validated_with_located_errors(test, where, message):
     data = craig_data()
@@ -306,4 +306,4 @@ def test_the_worked_example_of_the_docs_passes_verify():
     example = PROBLEMS.parent / "docs" / "examples" / "craig-6.7-varied.yaml"
     result = run("verify", str(example), "--variants", "5")
     assert result.exit_code == 0, result.stdout
-    assert "PASS  test 'gravity upside down' (tests[1])   on 5 versions" in result.stdout
+    assert "PASS  test 'gravity upside down' (tests[2])   on 5 versions" in result.stdout

@@ -262,11 +262,15 @@ def seal_command(problem, output, student, secret_file):
 @click.argument("problem", type=click.Path(dir_okay=False))
 @click.option("--output", "-o", type=click.Path(dir_okay=False, writable=True), help="Write here instead of stdout.")
 @click.option("--student", metavar="ID", help="The template of this student's version of a varied problem.")
+@click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None,
+              help="Cache folder: the templates made before, as check keeps its checks [default: ~/.cache/robograde].")
+@click.option("--no-cache", is_flag=True, help="Make the template again; read and write no cache.")
 @_secret_file
 @reports_errors
-def template_command(problem, output, student, secret_file):
-    """Write a blank submission for PROBLEM: the questions, their shapes and the symbols allowed."""
-    memo = CheckMemo.open(_default_cache(), kind="templates")  # the template of a problem made before: at once
+def template_command(problem, output, student, cache_dir, no_cache, secret_file):
+    """Write a blank submission for PROBLEM: the questions, their shapes and the symbols allowed.
+    No answer is derived; the template of a problem made before is read from the cache."""
+    memo = CheckMemo.open(None if no_cache else cache_dir or _default_cache(), kind="templates")
     key = memo.key(problem, secret_file=secret_file, student=student)
     remembered = memo.get(key)
     if remembered is not None:
@@ -275,6 +279,8 @@ def template_command(problem, output, student, secret_file):
         text = _template_text(problem, student, secret_file)
         if memo.key(problem, secret_file=secret_file, student=student) == key:
             memo.put(key, CheckOutput(text, None, 0))
+    for line in memo.warnings:
+        click.echo(f"warning: {line}", err=True)
     if output:
         try:
             with open(output, "w", encoding="utf-8") as handle:

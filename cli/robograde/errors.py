@@ -2,10 +2,10 @@
 
 Every error a user can cause derives from :class:`RobogradeError`. Its
 message says what is wrong and what to do; where it concerns a file it
-names the file and the YAML path (``problems/pr.yaml: joints[1].alpha:
-expected ...``). The command line turns these into one-line messages with
-meaningful exit statuses; nothing below ever prints a traceback for bad
-input.
+names the file and the YAML path, list positions counted from 1
+(``problems/pr.yaml: joints[2].alpha (joint 2): expected ...``). The command
+line turns these into one-line messages with meaningful exit statuses;
+nothing below ever prints a traceback for bad input.
 """
 
 from __future__ import annotations
@@ -51,15 +51,28 @@ class FormulaError(RobogradeError):
         return f"{self.message} (column {self.column})"
 
 
+#: The top-level lists of a problem file whose items a path also names in words (``(joint 2)``).
+_ITEM_WORDS = {"joints": "joint", "links": "link", "questions": "question", "tests": "test"}
+
+
 def format_path(path: Sequence[str | int]) -> str:
-    """Render a YAML path such as ``('joints', 1, 'alpha')`` as ``joints[1].alpha``."""
-    out = ""
-    for part in path:
-        if isinstance(part, int):
-            out += f"[{part}]"
+    """Render a YAML path such as ``('joints', 1, 'alpha')`` as ``joints[2].alpha (joint 2)``.
+
+    A path holds 0-based list positions; people read them counted from 1, as Craig numbers joints,
+    links and matrix entries (``M[1,2]``) and as ``(document 2)`` names a file's second document:
+    ``links[1].inertia[2][3]`` is row 2, column 3 of link 1's inertia. An item of a problem's
+    ``joints``, ``links``, ``questions`` or ``tests`` is also named in words, so the count is
+    never in doubt.
+    """
+    out, named = "", ""
+    for k, part in enumerate(path):
+        if isinstance(part, int) and not isinstance(part, bool):
+            out += f"[{part + 1}]"
+            if k == 1 and path[0] in _ITEM_WORDS:
+                named = f" ({_ITEM_WORDS[path[0]]} {part + 1})"
         else:
             out += ("." if out else "") + str(part)
-    return out or "<top level>"
+    return out + named if out else "<top level>"
 
 
 class Complaint:

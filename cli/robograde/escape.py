@@ -12,9 +12,11 @@ written, for the format it is written in:
   ``\\xff``, as :func:`robograde.roster.shown` shows it), so nothing a student writes can move the
   cursor, retitle a terminal or reorder a line.
 - :func:`markdown`, :func:`code_span`, :func:`code_block`: Markdown (feedback and
-  summary files). Every punctuation character Markdown or HTML gives a meaning is
-  backslash-escaped; code spans and fenced blocks use a fence longer than any run
-  of backticks inside them.
+  summary files, the problem sheet). A character is backslash-escaped where CommonMark or
+  GitHub's Markdown would read it as markup (``<`` and ``[`` always, ``_`` unless inside a word,
+  ``#`` or ``-`` only at the start of a line...), nowhere else, so an id such as ``craig-6.7``
+  reads as it is written; code spans and fenced blocks use a fence longer than any run of
+  backticks inside them.
 - :func:`html_text`: HTML pages (text content and quoted attribute values): control
   characters shown escaped as for the terminal, then ``& < > " '`` as character references
   (:func:`html.escape`), so nothing a student writes opens a tag, closes an attribute or
@@ -65,14 +67,75 @@ def printable(text, *, multiline: bool = False) -> str:
     return (_UNSAFE_MULTILINE if multiline else _UNSAFE).sub(_escape_char, str(text))
 
 
-#: ASCII punctuation with a meaning in Markdown (CommonMark, GitHub's tables, strikethrough and
-#: autolinks) or HTML; CommonMark lets any ASCII punctuation be backslash-escaped.
-_MARKDOWN = re.compile(r"([\\`*_{}\[\]<>()#+\-.!|&~])")
+#: Characters with a meaning wherever they stand in a line: code spans (`), emphasis (*, which
+#: works inside a word too), links and images ([ ]), raw HTML and autolinks (<), GFM table cells (|)
+#: and strikethrough (~, inside a word too), and math ($, as GitHub renders it).
+_ANYWHERE = frozenset("`*[]<|~$")
+#: ASCII punctuation: what a backslash escapes in CommonMark (a backslash before anything else is a backslash).
+_PUNCTUATION = frozenset("!\"#$%&'()*+,-./:;<=>?@[\\]^_`{|}~")
+#: What makes a line a block other than a paragraph when it starts it (after up to 3 spaces;
+#: "the end" counts as a space, as our own markup may follow): an ATX heading (1 to 6 ``#`` and a
+#: space), a block quote (``>``), a list item (``-`` or ``+`` and a space, digits and ``.`` or ``)``
+#: and a space), a thematic break or setext underline (a line of ``-`` or of ``=``). ``*`` and
+#: ``_`` are escaped anywhere already. The group ``m`` is the character to escape.
+_LINE_START = re.compile(r" {0,3}(?:(?P<m>#)#{0,5}(?= |$)|(?P<m2>[-+])(?= |$)|\d{1,9}(?P<m3>[.)])(?= |$)"
+                         r"|(?P<m4>>)|(?P<m5>-)[- ]*$|(?P<m6>=)[= ]*$)")
+#: A heading's closing sequence: a run of ``#`` after a space at the end of the line.
+_CLOSING = re.compile(r"(?:^| )(#+) *$")
+#: GFM extended autolinks that a backslash can break: www. and SCHEME://.
+_AUTOLINK = re.compile(r"(?<![A-Za-z0-9])www(?=\.)|[A-Za-z][A-Za-z0-9+.-]*(?=://)", re.IGNORECASE)
 
 
-def markdown(text) -> str:
-    """Plain text for a Markdown line: one line, every Markdown or HTML character escaped."""
-    return _MARKDOWN.sub(r"\\\1", printable(text))
+def markdown(text, *, line_start: bool = True) -> str:
+    """Plain text for a Markdown line, shown as it is: one line (:func:`printable`), a backslash
+    before each character that CommonMark or GitHub's Markdown would read as markup where it stands,
+    and only there, so that ``craig-6.7`` stays ``craig-6.7``.
+
+    Escaped everywhere: `` ` * [ ] < | ~ $`` (code, emphasis, links and images, HTML, tables,
+    strikethrough, math). Escaped where they mean something: ``_`` unless inside a word (between
+    letters or digits, where it is never emphasis: ``s_01``), ``\\`` before punctuation or at the
+    end (where it would escape what follows), ``&`` before a letter or ``#`` or at the end (an
+    entity), ``!`` at the end (an image, should a ``[`` follow), the ``.`` of ``www.`` and the ``:``
+    of ``http://`` (autolinks), a closing run of ``#`` after a space (a heading's closing
+    sequence), and, when ``line_start`` (the text may begin a line, a list item or a table cell:
+    the default), what would open another block there: ``# x``, ``>``, ``- x``, ``+ x``, ``1. x``,
+    ``1) x``, ``---``, ``===`` (:data:`_LINE_START`). An e-mail address is still linked by GitHub's
+    autolink extension (no escape stops it); its link shows exactly the text written.
+    """
+    body = printable(text)
+    marks = set()  # indices of the characters to escape
+    n = len(body)
+    for i, ch in enumerate(body):
+        nxt = body[i + 1] if i + 1 < n else ""
+        if ch in _ANYWHERE:
+            marks.add(i)
+        elif ch == "\\":
+            if not nxt or nxt in _PUNCTUATION:
+                marks.add(i)
+        elif ch == "&":
+            if not nxt or nxt == "#" or (nxt.isascii() and nxt.isalpha()):
+                marks.add(i)
+        elif ch == "!":
+            if not nxt:
+                marks.add(i)
+        elif ch == "_":
+            j = i
+            while j < n and body[j] == "_":
+                j += 1
+            k = i
+            while k > 0 and body[k - 1] == "_":
+                k -= 1
+            if not (k > 0 and body[k - 1].isalnum() and j < n and body[j].isalnum()):
+                marks.add(i)
+    for m in _AUTOLINK.finditer(body):
+        marks.add(m.end())  # the "." of www. or the ":" of ://
+    start = _LINE_START.match(body) if line_start else None
+    if start:
+        marks.add(next(start.start(g) for g in ("m", "m2", "m3", "m4", "m5", "m6") if start.group(g)))
+    closing = _CLOSING.search(body)
+    if closing:
+        marks.add(closing.start(1))
+    return "".join("\\" + ch if i in marks else ch for i, ch in enumerate(body))
 
 
 def _longest_backtick_run(text: str) -> int:

@@ -14,8 +14,9 @@ that is escaped for the format, :class:`Math` an expression, :class:`Code` an id
 string that comes from the problem file goes through a :class:`Text` or :class:`Code`
 piece, so it is escaped for the format it lands in:
 
-- Markdown: every Markdown/HTML punctuation character backslash-escaped
-  (:func:`robograde.escape.markdown`, plus ``$`` and ``=``); the picture is a PNG
+- Markdown: a backslash before each character Markdown would read as markup where it stands
+  (:func:`robograde.escape.markdown`: ``<``, ``[``, ``$``... anywhere, ``# x`` only opening a
+  line), nothing else, so ``craig-6.7`` reads as written; the picture is a PNG
   written beside the sheet (``-o sheet.md`` writes ``sheet.png``) and linked.
 - HTML: :func:`html.escape`; the picture is embedded as a PNG data URI, so the file
   is self-contained.
@@ -46,6 +47,7 @@ from .errors import OutputError
 from .escape import code_span, markdown, printable
 from .exprs import as_expr
 from .report import decimals, describe, entry_text
+from .solving import written_decimals
 from .spec import ProblemSpec
 
 if TYPE_CHECKING:
@@ -327,60 +329,63 @@ def _degrees_text(deg: sp.Basic) -> str:
     return number_text(value)
 
 
-def _plain(expr: sp.Basic) -> str:
+def _plain(expr: sp.Basic, written: frozenset = frozenset()) -> str:
+    """An expression as plain text; a problem written with decimals (``written``,
+    :func:`~robograde.solving.written_decimals`) shows its numbers as decimals (0.35, not 7/20)."""
     if isinstance(expr, sp.Tuple):
-        return "(" + ", ".join(_plain(e) for e in expr) + ")"
+        return "(" + ", ".join(_plain(e, written) for e in expr) + ")"
     if isinstance(expr, sp.MatrixBase):
-        return "[" + ", ".join("[" + ", ".join(_plain(e) for e in expr.row(r)) + "]" for r in range(expr.rows)) + "]"
+        return "[" + ", ".join("[" + ", ".join(_plain(e, written) for e in expr.row(r)) + "]" for r in range(expr.rows)) + "]"
     if isinstance(expr, sp.Eq):
-        return f"{_plain(expr.lhs)} = {_plain(expr.rhs)}"
+        return f"{_plain(expr.lhs, written)} = {_plain(expr.rhs, written)}"
     if isinstance(expr, sp.Symbol):
         return expr.name
     if isinstance(expr, sp.Function) and expr.func.__name__ == "diag":
-        return "diag(" + ", ".join(_plain(a) for a in expr.args) + ")"
-    return entry_text(expr).replace("**", "^")
+        return "diag(" + ", ".join(_plain(a, written) for a in expr.args) + ")"
+    return entry_text(expr, written).replace("**", "^")
 
 
-def _plain_angle(expr: sp.Basic) -> str:
+def _plain_angle(expr: sp.Basic, written: frozenset = frozenset()) -> str:
     rest, deg = _split_angle(expr)
     if deg is None:
-        return _plain(expr)
+        return _plain(expr, written)
     if rest == 0:
         return f"{'-' if deg < 0 else ''}{_degrees_text(deg)}°"
-    return f"{_plain(rest)} {'-' if deg < 0 else '+'} {_degrees_text(deg)}°"
+    return f"{_plain(rest, written)} {'-' if deg < 0 else '+'} {_degrees_text(deg)}°"
 
 
-def _latex(expr: sp.Basic) -> str:
+def _latex(expr: sp.Basic, written: frozenset = frozenset()) -> str:
     if isinstance(expr, sp.Tuple):
-        return r"\left(" + ", ".join(_latex(e) for e in expr) + r"\right)"
+        return r"\left(" + ", ".join(_latex(e, written) for e in expr) + r"\right)"
     if isinstance(expr, sp.Eq):
-        return f"{_latex(expr.lhs)} = {_latex(expr.rhs)}"
+        return f"{_latex(expr.lhs, written)} = {_latex(expr.rhs, written)}"
     if isinstance(expr, sp.Symbol) and not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", expr.name):
         return _latex_value(expr.name)  # a number with a unit written as a symbol (30°)
     if isinstance(expr, sp.Function) and expr.func.__name__ == "diag":
-        return r"\operatorname{diag}\left(" + ", ".join(_latex(a) for a in expr.args) + r"\right)"
-    return sp.latex(decimals(expr))
+        return r"\operatorname{diag}\left(" + ", ".join(_latex(a, written) for a in expr.args) + r"\right)"
+    return sp.latex(decimals(expr, written))
 
 
 def _latex_value(text: str) -> str:
     return text.replace("°", r"^\circ")
 
 
-def _latex_angle(expr: sp.Basic) -> str:
+def _latex_angle(expr: sp.Basic, written: frozenset = frozenset()) -> str:
     rest, deg = _split_angle(expr)
     if deg is None:
-        return _latex(expr)
+        return _latex(expr, written)
     if rest == 0:
         return f"{'-' if deg < 0 else ''}{_degrees_text(deg)}^\\circ"
-    return f"{_latex(rest)} {'-' if deg < 0 else '+'} {_degrees_text(deg)}^\\circ"
+    return f"{_latex(rest, written)} {'-' if deg < 0 else '+'} {_degrees_text(deg)}^\\circ"
 
 
 # --------------------------------------------------------------------------- escaping
 
 
-def markdown_text(text: str) -> str:
-    """Problem text for one Markdown line: :func:`robograde.escape.markdown`, and ``$`` (math) and ``=`` (headings) escaped."""
-    return markdown(text).replace("$", "\\$").replace("=", "\\=")
+def markdown_text(text: str, *, line_start: bool = True) -> str:
+    """Problem text for Markdown: :func:`robograde.escape.markdown` (``line_start``: the text may
+    open a line, a list item or a table cell, where ``# x`` or ``- x`` would be read as markup)."""
+    return markdown(text, line_start=line_start)
 
 
 _LATEX_SPECIAL = {
@@ -435,16 +440,26 @@ def latex_text(text: str) -> str:
 # --------------------------------------------------------------------------- renderers
 
 
-class _Markdown:
+class _Renderer:
+    """A renderer's numbers: ``written``, the decimals the problem is written with (its numbers print as decimals)."""
+
+    def __init__(self, written: frozenset = frozenset()):
+        self.written = written
+
+    def plain(self, p: Math) -> str:
+        return _plain_angle(p.expr, self.written) if p.angle else _plain(p.expr, self.written)
+
+
+class _Markdown(_Renderer):
     def inline(self, pieces) -> str:
         out = []
         for p in pieces:
             if isinstance(p, Text):
-                out.append(markdown_text(p.text))
+                out.append(markdown_text(p.text, line_start=not out))  # only the first piece can open a block
             elif isinstance(p, Code):
                 out.append(_code_md(p.text))
             elif isinstance(p, Math):
-                out.append(_code_md(_plain_angle(p.expr) if p.angle else _plain(p.expr)))
+                out.append(_code_md(self.plain(p)))
             else:
                 out.append(p.md)
         return "".join(out)
@@ -473,7 +488,7 @@ def _code_md(text: str) -> str:
     return code_span(text)
 
 
-class _Html:
+class _Html(_Renderer):
     def inline(self, pieces) -> str:
         out = []
         for p in pieces:
@@ -482,7 +497,7 @@ class _Html:
             elif isinstance(p, Code):
                 out.append(f"<code>{html.escape(printable(p.text))}</code>")
             elif isinstance(p, Math):
-                out.append(f"<code>{html.escape(_plain_angle(p.expr) if p.angle else _plain(p.expr))}</code>")
+                out.append(f"<code>{html.escape(self.plain(p))}</code>")
             else:
                 out.append(p.html)
         return "".join(out)
@@ -517,7 +532,7 @@ class _Html:
         return head + "\n".join(body) + "\n</body>\n</html>\n"
 
 
-class _Latex:
+class _Latex(_Renderer):
     def inline(self, pieces) -> str:
         out = []
         for p in pieces:
@@ -526,7 +541,7 @@ class _Latex:
             elif isinstance(p, Code):
                 out.append(f"\\texttt{{{latex_text(p.text)}}}")
             elif isinstance(p, Math):
-                out.append(f"${_latex_angle(p.expr) if p.angle else _latex(p.expr)}$")
+                out.append(f"${_latex_angle(p.expr, self.written) if p.angle else _latex(p.expr, self.written)}$")
             else:
                 out.append(p.latex)
         return "".join(out)
@@ -571,12 +586,13 @@ def render_sheet(problem: ProblemSpec, fmt: str, values: DrawingValues, picture:
 
     ``version``: the student's version of a varied problem ``problem`` is (its values are listed)."""
     blocks = sheet_blocks(problem, values, version)
+    written = written_decimals(problem)  # a problem written with decimals shows them: 0.35, not 7/20
     if fmt == "md":
-        return _Markdown().render(blocks, picture)
+        return _Markdown(written).render(blocks, picture)
     if fmt == "html":
-        return _Html().render(blocks, picture, problem.title or problem.id)
+        return _Html(written).render(blocks, picture, problem.title or problem.id)
     if fmt == "latex":
-        return _Latex().render(blocks, picture)
+        return _Latex(written).render(blocks, picture)
     raise OutputError(f"unknown sheet format {fmt!r}; use one of {', '.join(SHEET_FORMATS)}")
 
 

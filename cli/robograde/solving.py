@@ -37,7 +37,7 @@ from .errors import EngineError, FormulaError, SpecError
 from .safeexpr import parse_formula
 from .spec import ProblemSpec, nearest
 
-__all__ = ["Solution", "Values", "solve", "parse_values", "written_decimals"]
+__all__ = ["Solution", "Values", "evaluated", "solve", "parse_values", "written_decimals"]
 
 _NUMERIC_ASKS = ("mass_matrix", "velocity_terms", "gravity_terms", "joint_torques")
 #: Readable dynamics keys from one shared M, V, G (False: each question derived and simplified alone, as before).
@@ -69,12 +69,15 @@ class Solution:
 def written_decimals(problem: ProblemSpec, values: Mapping[str, sp.Expr] = ()) -> frozenset:
     """The decimals written in the problem's robot (9.81, 0.4318) and in ``values``, as exact rationals.
 
+    Read from the problem's own data (:attr:`ProblemSpec.document`), so that a student's version of
+    a varied problem (``l1: 0.55`` substituted for ``l1``) counts the decimals it was given.
+
     Only the parts that make the answers count: joints, links, gravity, tool and trajectory (a
     title's "Example 6.7" or a parameter's sampling range does not make a symbolic key decimal).
     """
     out: set = set()
-    data = None
-    if problem.source:
+    data = problem.document  # the data this problem was read from (a student's version: its own numbers)
+    if not isinstance(data, dict) and problem.source:
         try:
             data = yaml.safe_load(Path(problem.source).read_text(encoding="utf-8", errors="replace"))
         except (OSError, yaml.YAMLError):
@@ -232,6 +235,9 @@ def solve(
                 exact = exact.xreplace(subs)
                 if exact.free_symbols:
                     exact = tidy_matrix(exact, budget, rates, angles=angles, symmetric=symmetric, notes=notes)
+                    # what has no symbol left is a number: sin(1/2) as 0.479426, 1/4 as 0.25 (after the exact
+                    # tidy, so that sin(1/2)**2 + cos(1/2)**2 has become 1 rather than 1 + 1e-16)
+                    exact = sp.ImmutableMatrix(exact.shape[0], exact.shape[1], [evaluated(e) for e in exact])
                 else:
                     exact = exact.evalf(15)
                     exact = symmetric_from_upper(exact) if symmetric else exact
@@ -244,6 +250,34 @@ def solve(
     scale = max((abs(float(e)) for _, m in answers for e in m if e.is_Float and e.is_finite), default=0.0)
     answers = [(qid, denoised(m, scale)) for qid, m in answers]
     return Solution(problem, tuple(answers), tuple(at.items()), written, tuple(dict.fromkeys(notes)))
+
+
+def evaluated(expr: sp.Basic) -> sp.Basic:
+    """``expr`` with every part that has no symbol left computed as a decimal, the rest kept.
+
+    With some values given (``--at theta2=0.5``), a term whose symbols all have values is a number:
+    ``0.25*sin(0.5)**2 + 0.25*cos(0.5)**2`` is 0.25 and ``l2*cos(0.5)`` is ``0.877583*l2``, as the
+    answer with every value given is all decimals. Integers stay integers (``2*m2``, not
+    ``2.0*m2``) and exponents are never touched (``l2**2``).
+    """
+    memo: dict = {}
+
+    def walk(node: sp.Basic) -> sp.Basic:
+        if node in memo:
+            return memo[node]
+        if node.is_number:
+            value = node if node.is_Integer or node.is_Float else node.evalf(15)
+            out = sp.Integer(int(value)) if value.is_Float and value == int(value) else value
+        elif not node.args:
+            out = node
+        elif isinstance(node, sp.Pow):
+            out = sp.Pow(walk(node.base), node.exp)
+        else:
+            out = node.func(*(walk(a) for a in node.args))
+        memo[node] = out
+        return out
+
+    return walk(expr)
 
 
 def _needed(robot, ask: str) -> set:

@@ -407,7 +407,7 @@ def _expected(test: QuestionTest, result: SubmissionResult) -> list[str]:
 
 def _run_test(test: QuestionTest, problem: ProblemSpec, resolver: NameResolver, refs, base: ProblemReference,
               secret: bytes | None) -> Check:
-    label = f"test {test.name!r} (tests[{test.index}])"
+    label = f"test {test.name!r} (tests[{test.index + 1}])"  # counted from 1, as errors.format_path counts
     if test.student is not None and problem.variation:
         v = variant(problem, secret or VERIFY_SECRET, test.student)
         targets = [(v, base.specialise(v.problem, v.values))]
