@@ -23,6 +23,13 @@ function, every value is real and finite), the outcome is the fast one.
 Anything else (a function the program does not know, an imaginary value, a
 near-tie) is decided at that point by :func:`_value` itself, so an outcome
 is always the one the sympy evaluation gives.
+
+Most entries asked about are grossly wrong (a sign, a missing term), and
+there 40 digits cannot change the outcome. So at each point the same
+programs are first run in double precision (:mod:`robograde.floatbound`) with
+a running error bound, trusted under the same conditions and safety factor;
+only when that cannot tell do the 40-digit runs follow. :data:`DECIDED`
+counts how each point was decided.
 """
 
 from __future__ import annotations
@@ -33,6 +40,8 @@ from typing import Mapping, Sequence
 import mpmath.libmp as mp
 import numpy as np
 import sympy as sp
+
+from . import floatbound
 
 __all__ = ["MAX_POINTS", "MAX_ANSWER_OPS", "MAX_REFERENCE_OPS", "agrees_precisely"]
 
@@ -50,6 +59,10 @@ _SAFETY = 2.0**10
 #: ... plus this fraction of the magnitudes involved (covers rounding to doubles, 2**-53).
 _RELATIVE = 2.0**-40
 _RND = mp.round_nearest
+
+#: How many points each evaluation decided (in double precision, with the compiled 40-digit
+#: programs, or by sympy itself): a record for tests and benchmarks, never read by a verdict.
+DECIDED = {"double": 0, "40 digits": 0, "sympy": 0}
 
 
 def _value(expr: sp.Expr, point: Mapping[sp.Symbol, sp.Float]) -> complex | None:
@@ -395,18 +408,39 @@ _VALUES: dict = {}
 _VALUES_KEPT = 8192
 
 
-def _program(expr: sp.Basic, remember: bool) -> tuple | None:
+def _program(expr: sp.Basic, remember: bool) -> tuple:
+    """(the program of ``expr`` or None, the same with its constants as doubles or None, the
+    names of its free symbols)."""
     found = _PROGRAMS.get(expr) if remember else None
     if found is None:
         try:
-            found = _compile(expr)
+            program = _compile(expr)
         except _Unsupported:
-            found = ()
+            program = None
+        prepared = floatbound.prepare(program) if program is not None else None
+        found = (program, prepared, frozenset(s.name for s in expr.free_symbols))
         if remember:
             if len(_PROGRAMS) >= _PROGRAMS_KEPT:
                 _PROGRAMS.clear()
             _PROGRAMS[expr] = found
-    return found or None
+    return found
+
+
+def _double(program: tuple | None, point: Mapping) -> tuple[float, float] | None:
+    """As :func:`_fast`, from one evaluation in double precision (:mod:`robograde.floatbound`):
+    (the value, :data:`_SAFETY` times its error bound), or None when a guard is too close to 0
+    for its bound or anything is not real and finite."""
+    if program is None:
+        return None
+    guards: list = []
+    found = floatbound.evaluate(program, point, guards)
+    if found is None:
+        return None
+    for size, err in guards:
+        if not (abs(size) > _SAFETY * err) or size == 0.0:  # (also when either is nan)
+            return None
+    value, bound = found
+    return value, _SAFETY * bound
 
 
 def _read(x: float) -> tuple:
@@ -439,28 +473,34 @@ def agrees_precisely(
     cannot be evaluated at some point (no evidence either way)."""
     if not len(points) or answer_ops > MAX_ANSWER_OPS or reference_ops > MAX_REFERENCE_OPS:
         return None
+    fast_b, double_b, names = _program(reference, True)
     if isinstance(answer, sp.Basic):
-        names = {s.name for s in answer.free_symbols | reference.free_symbols}
-        fast_a = _program(answer, False)
+        fast_a, double_a, answer_names = _program(answer, False)
         formula = None
     else:  # a parsed answer: its sympy expression is built only if sympy has to decide
-        formula, answer = answer, None
-        names = set(formula.names) | {s.name for s in reference.free_symbols}
+        formula, answer, answer_names = answer, None, answer.names
         try:
-            fast_a = _compile_formula(formula, symbols)
+            fast_a = double_a = _compile_formula(formula, symbols)
         except _Unsupported:
-            fast_a = None
-    given = [n for n in names if n in symbols and n in values]
-    fast_b = _program(reference, True)
+            fast_a = double_a = None
+    given = [n for n in sorted(names | answer_names) if n in symbols and n in values]
     for i in list(points)[:MAX_POINTS]:
         floats = {n: float(values[n][i]) for n in given}
         outcome = None
-        if fast_a is not None and fast_b is not None:
+        if double_a is not None and double_b is not None:  # first in double precision
+            at = {symbols[n]: x for n, x in floats.items()}
+            outcome = _decide(_double(double_a, at), _double(double_b, at), scale, rtol)
+            if outcome is not None:
+                DECIDED["double"] += 1
+        if outcome is None and fast_a is not None and fast_b is not None:
             low, high = {}, {}
             for n, x in floats.items():
                 low[symbols[n]], high[symbols[n]] = _read(x)
             outcome = _decide(_fast(fast_a, low, high), _fast(fast_b, low, high), scale, rtol)
-        if outcome is None:  # the fast evaluation cannot tell: as sympy evaluates it
+            if outcome is not None:
+                DECIDED["40 digits"] += 1
+        if outcome is None:  # the fast evaluations cannot tell: as sympy evaluates it
+            DECIDED["sympy"] += 1
             point = {symbols[n]: sp.Float(repr(x), DIGITS) for n, x in floats.items()}
             if answer is None:
                 answer = formula.to_sympy(symbols)
