@@ -30,7 +30,7 @@ from .confirm import confirm_entries
 from .diagnose import ATOL, RTOL, close, entry_mistakes, entry_sentence, matrix_mistakes
 from .errors import FormulaError
 from .parse import Answer, Unreadable, entry_label
-from .recheck import MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely
+from .recheck import MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely, lost_to_rounding
 from .reference import REFERENCE_BUDGET, SAMPLES, ProblemReference, QuestionReference
 from .rules import apply_rules
 from .sentences import EntryAsRead, Sentence
@@ -258,6 +258,7 @@ def _compare(
     entry_ok = np.zeros(shape, dtype=bool)
     names_used = set().union(*(f.names for r in rows for f in r))
     precise: set[tuple[int, int]] = set()
+    rounding: set[tuple[int, int]] = set()  # entries whose numbers are lost to rounding: only the exact test can pass them
     # the common case, every point usable for every entry: all entries' tests at once
     every_point = bool(well_posed.all() and np.isfinite(R).all())
     if every_point:
@@ -275,7 +276,7 @@ def _compare(
             usable = everywhere if every_point else np.flatnonzero(np.isfinite(b) & well_posed)
             if len(usable) < k // 2:
                 entries.append(EntryVerdict((r, c), "invalid", constant=bool(constant[r, c]),
-                                            message="the correct value is undefined at most sample points; it cannot be compared"))
+                                            message="the correct value is undefined at most sample points"))
                 continue
             undefined = () if every_point and all_defined[r, c] else usable[~np.isfinite(a[usable])]
             if len(undefined):  # undefined where the correct value is defined: wrong, at a named point
@@ -286,9 +287,14 @@ def _compare(
             else:
                 idx = first_k if every_point else usable[:k]
                 ok = close_at_k[:, r, c].copy() if every_point else close(a[idx], b[idx], scale)
-                if not ok.all() and _agrees_precisely(rows[r][c], qref, r, c, values, idx[~ok], scale):
-                    ok[:] = True  # double precision lost it (cancellation); 40 digits agree: on to the exact test
-                    precise.add((r, c))
+                if not ok.all():
+                    agreed = _agrees_precisely(rows[r][c], qref, r, c, values, idx[~ok], scale)
+                    if agreed:
+                        ok[:] = True  # double precision lost it (cancellation); 40 digits agree: on to the exact test
+                        precise.add((r, c))
+                    elif agreed is None and _lost_to_rounding(rows[r][c], qref, r, c, values, idx[~ok], scale):
+                        ok[:] = True  # too large for 40 digits, and the gap is within rounding: the exact test decides
+                        rounding.add((r, c))
                 if ok.all():
                     entry_ok[r, c] = True
                     entries.append(EntryVerdict((r, c), "correct", constant=bool(constant[r, c])))
@@ -337,6 +343,12 @@ def _compare(
                            if e.index == (r, c) else e for e in entries]
         if entry_ok.all() and entries and all(e.method == "symbolic" for e in entries):
             method = "symbolic"
+    for r, c in sorted(rounding):  # not proven equal: the numbers cannot say either way
+        e = next(e for e in entries if e.index == (r, c))
+        if entry_ok[r, c] and e.method != "symbolic":
+            entry_ok[r, c] = False
+            entries = [replace(e, verdict="invalid", mistakes=(), message=LOST_TO_ROUNDING) if e.index == (r, c) else e
+                       for e in entries]
 
     status = _status(entries, entry_ok, constant)
     unique = _unique_mistakes(entries, mistakes)
@@ -404,6 +416,20 @@ def _confirm(rows, qref: QuestionReference, pr, mask) -> dict:
     if getattr(qref, "sealed", False):
         return qref.decisions(rows, mask)
     return confirm_entries(rows, qref, pr, mask)
+
+
+#: What an entry too large for 40 digits, whose terms cancel beyond double precision, is told when
+#: the exact decision does not settle it.
+LOST_TO_ROUNDING = ("its terms cancel far beyond what double precision can evaluate, and it is too large to "
+                    "evaluate in higher precision or to decide exactly; write it simplified")
+
+
+def _lost_to_rounding(formula, qref: QuestionReference, r, c, values, points, scale) -> bool:
+    """Whether the entry, too large for the 40-digit recheck, mismatches only within rounding (recheck.py)."""
+    if getattr(qref, "sealed", False) or not hasattr(formula, "op_count"):
+        return False
+    return lost_to_rounding(formula, qref.exact[r, c], qref.problem_ref.symbols, values, points, scale,
+                            reference_ops=qref.op_count(r, c))
 
 
 def _agrees_precisely(formula, qref: QuestionReference, r, c, values, points, scale, rtol: float = 1e-12) -> bool | None:
@@ -508,7 +534,8 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
     unreadable = [e for e in entries if e.message is not None]
     wrong = [e for e in entries if e.verdict != "correct" and e.message is None]
     for e in unreadable:  # every unreadable entry, so that one run shows everything to fix
-        out.append(f"{label[e.index]}: could not be read: {e.message}")
+        out.append(f"{label[e.index]}: {'could not be read' if 'unreadable' in e.mistakes else 'could not be compared'}: "
+                   f"{e.message}")
     for e in wrong[:12]:
         where = f"{label[e.index]}: "
         if e.verdict == "invalid":

@@ -43,7 +43,7 @@ import sympy as sp
 
 from . import floatbound
 
-__all__ = ["MAX_POINTS", "MAX_ANSWER_OPS", "MAX_REFERENCE_OPS", "agrees_precisely"]
+__all__ = ["MAX_POINTS", "MAX_ANSWER_OPS", "MAX_REFERENCE_OPS", "MAX_ROUNDING_OPS", "agrees_precisely", "lost_to_rounding"]
 
 MAX_POINTS = 8
 MAX_ANSWER_OPS = 4_000
@@ -523,3 +523,35 @@ def _decide(a: tuple | None, b: tuple | None, scale: float, rtol: float) -> bool
     if abs(gap - threshold) <= ea + eb + _RELATIVE * (abs(va) + abs(vb) + threshold):
         return None
     return gap > threshold
+
+
+#: How large an answer may be for :func:`lost_to_rounding` (one double-precision run per point,
+#: linear in its size: cheap next to parsing it), and the reference.
+MAX_ROUNDING_OPS = 200_000
+
+
+def lost_to_rounding(formula, reference: sp.Expr, symbols: Mapping[str, sp.Symbol], values: Mapping[str, np.ndarray],
+                     points: Sequence[int], scale: float, *, reference_ops: int, rtol: float = 1e-12) -> bool:
+    """Whether a parsed answer too large for the 40-digit recheck mismatches the reference only
+    within the rounding error of double precision at every one of ``points`` (the first
+    :data:`MAX_POINTS`): its running error bound (:mod:`robograde.floatbound`, times the same
+    safety factor) covers the gap, so the numbers are no evidence that it is wrong. False when
+    at some point the gap is beyond the bounds (really wrong), when no bound can be had (an
+    unsupported function, a value that is not real and finite), or when either side is larger
+    than :data:`MAX_ROUNDING_OPS` operations (bounded work, decided before anything is built)."""
+    if not len(points) or formula.op_count > MAX_ROUNDING_OPS or reference_ops > MAX_ROUNDING_OPS:
+        return False
+    _, double_b, names = _program(reference, True)
+    try:
+        double_a = _compile_formula(formula, symbols)
+    except _Unsupported:
+        return False
+    if double_b is None:
+        return False
+    given = [n for n in sorted(names | formula.names) if n in symbols and n in values]
+    for i in list(points)[:MAX_POINTS]:
+        at = {symbols[n]: float(values[n][i]) for n in given}
+        a, b = _double(double_a, at), _double(double_b, at)
+        if a is None or b is None or _decide(a, b, scale, rtol):
+            return False
+    return True
