@@ -94,9 +94,13 @@ def _rows(f: dict) -> list[tuple[str, str, str, str, str, str]]:
                          _verdict(again / base <= 2.5)))
             rows.append(("check as a process, Puma 560, first", "-", f"{_t(start['puma first'])} (empty cache)", "-", "<= 5 s",
                          _verdict(start["puma first"] <= 5)))
-            text, ratio, _ = _speedup(start["proof decided"], start["proof remembered"])
-            rows.append(("check of a costly M entry (arm3): proof", f"{_t(start['proof decided'])} (first, decided)",
-                         f"{_t(start['proof remembered'])} (remembered)", text, "remembered faster",
+            cpu = start.get("proof_cpu") or {}  # CPU seconds of the processes: steadier under load
+            use = cpu if all(k in cpu for k in ("proof decided", "proof remembered", "proof yardstick")) else start
+            text, ratio, _ = _speedup(use["proof decided"], use["proof remembered"])
+            yard = use["proof remembered"] / use["proof yardstick"]
+            rows.append(("check of a costly M entry (arm3): proof", f"{_t(use['proof decided'])} (first, decided)",
+                         f"{_t(use['proof remembered'])} (remembered; {yard:.2f} of the same check without the term)",
+                         text, "remembered faster" + (" (CPU)" if use is cpu else ""),
                          _verdict(ratio is not None and ratio > 1)))
         else:
             missing("check as a process", "startup")

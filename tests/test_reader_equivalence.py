@@ -211,7 +211,7 @@ def test_names_standing_for_formulas_splice_as_they_did():
     assert not mismatches, mismatches[:5]
 
 
-@pytest.mark.parametrize("module", ["tokens.py", "program.py"])
+@pytest.mark.parametrize("module", ["tokens.py", "program.py", "fastread.py"])
 def test_the_readers_new_modules_never_evaluate_either(module):
     """What tests/test_safeexpr.py asks of safeexpr.py holds for the modules it was split into."""
     source = (ROOT / "cli" / "robograde" / module).read_text()

@@ -10,13 +10,14 @@ instructions. Converting to sympy, printing and numeric evaluation are stack
 machines over that program.
 
 Most formulas are plain (ASCII, operators of the grammar, whitelisted calls,
-far from every limit), and :func:`parse_formula` reads those on a fast path:
-:func:`_parse_fast` parses the pieces of the text without building tokens, and
-the program is compiled (:mod:`robograde.program`) while the size of its
-numbers is bounded from above instead of followed exactly. Whatever the fast
-path does not handle, in particular anything that is refused, is read by the
-general tokenizer and parser (:func:`_tokenize`, :func:`_parse`) and checked
-exactly, so every message is theirs.
+far from every limit), and :func:`parse_formula` reads those on a fast path
+(:mod:`robograde.fastread`): the pieces of the text are parsed without building
+tokens, straight into the postfix program and its compiled numpy program, with
+the size of its numbers bounded from above for the whole formula instead of
+followed exactly. Whatever the fast path does not handle, in particular anything
+that is refused, is read by the general tokenizer and parser (:func:`_tokenize`,
+:func:`_parse`) and checked exactly (:func:`robograde.program._build`), so every
+message is theirs.
 
 Only a whitelist of functions and the constants ``pi`` and ``E`` are known;
 everything else is a symbol name. With ``implicit=True`` (the way answers are
@@ -41,19 +42,9 @@ import numpy as np
 import sympy
 
 from .errors import FormulaError
+from .fastread import read as _read_fast
 from .program import _CONSTANTS, _FUNCTIONS, _arity, _build, _pop
-from .tokens import (
-    _MEMO_SIZE,
-    _MEMO_TEXT,
-    _NUMBERS,
-    _PIECES_RE,
-    _bad_char,
-    _name,
-    _Number,
-    _number,
-    _remember,
-    _Token,
-)
+from .tokens import _bad_char, _Number, _Token
 from .tokens import tokenize as _tokenize
 
 __all__ = ["Limits", "Formula", "parse_formula", "parse_matrix"]
@@ -97,8 +88,8 @@ _BINARY = {"+": ("add", False, 1), "-": ("add", True, 1), "*": ("mul", False, 2)
            " ": ("mul", False, 2)}
 _PRECEDENCE = {symbol: prec for symbol, (_, _, prec) in _BINARY.items()}
 _NARY = frozenset(("add", "mul"))
-#: Names :func:`_parse_fast` has seen accepted as operands (bounded: emptied when full).
-_OPERANDS: set[str] = set()
+#: What the fast path (:mod:`robograde.fastread`) needs to know of names.
+_NAME_TABLES = (frozenset(_BUILTIN_NAMES), _CALLS)
 _NEG_PREC = 3
 # Printing precedences.
 _ADD, _MUL, _NEG, _POW, _ATOM = 1, 2, 3, 4, 5
@@ -486,35 +477,74 @@ class Formula:
         return self._text
 
     def _print(self) -> str:
-        def wrap(item: tuple[str, int], minimum: int) -> str:
-            return item[0] if item[1] >= minimum else f"({item[0]})"
-
-        stack: list[tuple[str, int]] = []
-        push = stack.append
+        """The canonical text: a stack machine over the program with the text of each operand
+        and its printing precedence (a parenthesis where an operand binds looser than its
+        place needs)."""
+        texts: list[str] = []
+        precs: list[int] = []
         for op, arg, _ in self._code:
             if op == "name" or op == "const":
-                push((arg, _ATOM))
+                texts.append(arg)
+                precs.append(_ATOM)
             elif op == "num":
-                push(_number_text(arg))
+                text, prec = _number_text(arg)
+                texts.append(text)
+                precs.append(prec)
             elif op == "add" or op == "mul":
                 # minimum precedences: of the first operand, of the others
                 plus, minus, prec, first, rest = ((" + ", " - ", _ADD, _ADD, _MUL) if op == "add"
                                                   else ("*", "/", _MUL, _NEG, _POW))
-                args = stack[len(stack) - len(arg) - 1:]
-                del stack[len(stack) - len(arg) - 1:]
-                parts = [wrap(args[0], first)]
-                parts += [(minus if inverse else plus) + wrap(item, rest)
-                          for item, inverse in zip(args[1:], arg)]
-                push(("".join(parts), prec))
+                count = len(arg) + 1
+                items, levels = texts[-count:], precs[-count:]
+                del texts[-count:], precs[-count:]
+                text = items[0]
+                parts = [text if levels[0] >= first else f"({text})"]
+                for text, level, inverse in zip(items[1:], levels[1:], arg):
+                    parts.append(minus if inverse else plus)
+                    parts.append(text if level >= rest else f"({text})")
+                texts.append("".join(parts))
+                precs.append(prec)
             elif op == "neg":
-                push(("-" + wrap(stack.pop(), _POW), _NEG))
+                text = texts[-1]
+                texts[-1] = "-" + text if precs[-1] >= _POW else f"-({text})"
+                precs[-1] = _NEG
             elif op == "pow":
-                exponent = stack.pop()
-                push((f"{wrap(stack.pop(), _ATOM)}**{wrap(exponent, _POW)}", _POW))
+                exponent, base = texts.pop(), texts[-1]
+                if precs.pop() < _POW:
+                    exponent = f"({exponent})"
+                texts[-1] = f"{base}**{exponent}" if precs[-1] >= _ATOM else f"({base})**{exponent}"
+                precs[-1] = _POW
             else:  # call
-                args = _pop(stack, _FUNCTIONS[arg][0])
-                push((f"{arg}({', '.join(text for text, _ in args)})", _ATOM))
-        return stack[0][0]
+                count = _FUNCTIONS[arg][0]
+                if count == 1:
+                    texts[-1] = f"{arg}({texts[-1]})"
+                else:
+                    items = texts[-count:]
+                    del texts[-count:], precs[-count + 1:]
+                    texts.append(f"{arg}({', '.join(items)})")
+                precs[-1] = _ATOM
+        return texts[0]
+
+
+class _Compiled:
+    """A :class:`Formula` being filled in by the fast path of :func:`parse_formula`, whose program
+    is compiled already (as ``_build(code, limits)`` compiles it): the same slots without the
+    guard against setting them, so that they are set as plain attributes; once they are all
+    set, its class becomes Formula (the layouts are the same)."""
+
+    __slots__ = Formula.__slots__
+
+    def __init__(self, code: tuple, limits: Limits, implicit: bool, names: frozenset,
+                 functions: frozenset, op_count: int, program: tuple) -> None:
+        self._code = code
+        self._limits = limits
+        self._program = program
+        self.names = names
+        self.functions = functions
+        self.op_count = op_count
+        self.implicit = implicit
+        self._text = None
+        self.__class__ = Formula
 
 
 def _number_text(num: _Number) -> tuple[str, int]:
@@ -548,198 +578,15 @@ def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None =
     answer the caller knows already (and whose resolving has no side effect), the instructions
     :func:`meaning` makes of that answer; ``resolve`` is then not asked about them.
     """
-    fast = _parse_fast(text, resolve, limits, implicit, degrees, meanings)
+    fast = _read_fast(text, resolve, limits, implicit, degrees, meanings, meaning, _NAME_TABLES)
     if fast is not None:
-        return Formula(fast[0], limits, fast[1])
+        code, program, names, functions, op_count, used = fast
+        if program is None:  # compiled by the checked path
+            return Formula(code, limits, used)
+        return _Compiled(code, limits, used, names, functions, op_count, program)
     tokens = _tokenize(text, limits, degrees)
     code, used = _parse(tokens, 0, len(tokens) - 1, resolve, limits, implicit, degrees)
     return Formula(code, limits, used)
-
-
-def _parse_fast(text: object, resolve: Callable[[str], str | Formula] | None, limits: Limits,
-                implicit: bool, degrees: bool, known: Mapping[str, tuple] | None = None
-                ) -> tuple[tuple, bool] | None:
-    """The program :func:`_parse` makes of an ASCII formula it accepts, read in one pass over the
-    pieces of the text (no token list); None for anything else, which the general reader
-    (:func:`_tokenize`, :func:`_parse`) then reads and, where it is wrong, reports.
-
-    It takes the common path of :func:`_parse` step by step and gives up at the first thing
-    that is not common: any character or operator outside the grammar, '[', ';', a name that
-    is refused or resolves with an error, a function that is not whitelisted, unbalanced
-    parentheses, two operands where no implicit product is allowed, the limits. Names are
-    resolved only once the whole text has been read, in reading order, so the resolver is asked
-    exactly what the general reader would ask it (a name it refuses is asked again by the
-    general reader, which reports the refusal).
-    """
-    if type(text) is not str or not text.isascii() or len(text) > limits.max_chars:
-        return None
-    pieces = _PIECES_RE.findall(text)
-    count = len(pieces)
-    if count > limits.max_tokens or not count:
-        return None
-    numbers, digits, operands = _NUMBERS, limits.max_int_digits, _OPERANDS
-    out: list = []
-    roots: list[int] = []
-    ops: list[list] = []
-    emit, root = out.append, roots.append
-    depth = 0
-    max_depth = limits.max_depth
-    want_operand = True
-    used_implicit = False
-    pos = 0  # where the current piece starts
-    i = 0
-    try:
-        while i < count:
-            space, num, name, op, bad = pieces[i]
-            col = pos + len(space) + 1
-            if want_operand:
-                if name:
-                    pos = col - 1 + len(name)
-                    i += 1
-                    if i < count and pieces[i][3] == "(" and not (
-                            implicit and pieces[i][0] and name not in _CALLS):
-                        if name not in _FUNCTIONS:
-                            return None
-                        ops.append(["call", name, col, 1, 0])
-                        depth += 1
-                        if depth > max_depth:
-                            return None
-                        pos += len(pieces[i][0]) + 1
-                        i += 1
-                        continue
-                    if name not in operands:
-                        if name in _FUNCTIONS or name in _BUILTIN_NAMES or name == "deg":
-                            return None
-                        _name(name, col, [])  # raises for a refused name
-                        if len(operands) >= _MEMO_SIZE:
-                            operands.clear()
-                        if len(name) <= _MEMO_TEXT:
-                            operands.add(name)
-                    root(len(out))
-                    emit(("name", name, col))  # resolved at the end
-                    want_operand = False
-                    continue
-                if num:
-                    pos = col - 1 + len(num)
-                    i += 1
-                    is_deg = i < count and pieces[i][2] == "deg" and not pieces[i][0]
-                    if is_deg:
-                        if not degrees:
-                            return None
-                        pos += 3
-                        i += 1
-                    value = numbers.get((num, is_deg, digits))
-                    if value is None:
-                        value = _number(num, is_deg, col, limits)
-                        _remember(numbers, (num, is_deg, digits), value)
-                    root(len(out))
-                    emit(("num", value, col))
-                    want_operand = False
-                    continue
-                if op == "(":
-                    ops.append(["(", "(", col, 0, 0])
-                    depth += 1
-                    if depth > max_depth:
-                        return None
-                elif op == "-":
-                    ops.append(["neg", "-", col, 0, _NEG_PREC])
-                elif op != "+":
-                    return None
-                pos = col
-                i += 1
-                continue
-            if op:
-                prec = _PRECEDENCE.get(op)
-                if prec is None:
-                    if op != ")" and op != ",":
-                        return None
-                    while ops and ops[-1][4]:
-                        _reduce(ops.pop(), out, roots)
-                    if not ops:
-                        return None
-                    if op == ",":
-                        if ops[-1][0] != "call":
-                            return None
-                        ops[-1][3] += 1
-                        want_operand = True
-                    else:
-                        opener, fname, at, n_args, _ = ops.pop()
-                        depth -= 1
-                        if opener == "call":
-                            if n_args != _FUNCTIONS[fname][0]:
-                                return None
-                            emit(("call", fname, at))
-                            del roots[len(roots) - n_args:]
-                            root(len(out) - 1)
-                    pos = col
-                    i += 1
-                    continue
-                pos = col - 1 + len(op)
-                i += 1
-            elif not implicit or not (name or op == "("):  # a number after an operand, or bad
-                return None
-            else:  # an implicit product, as '*'; the operand is read next
-                prec = 2
-                op = " "
-                used_implicit = True
-            while ops:  # reduce what binds at least as tightly (as _reduce does)
-                top = ops[-1]
-                above = top[4]
-                if above < prec or above == prec == 4:
-                    break
-                ops.pop()
-                if top[0] == "neg":
-                    emit(("neg", None, top[2]))
-                else:
-                    kind, flag, _ = _BINARY[top[1]]
-                    del roots[-1]
-                    left = out[roots[-1]]
-                    if kind == "pow":
-                        emit(("pow", None, top[2]))
-                    elif left[0] == kind:  # extend the chain a + b + ... in place
-                        out[roots[-1]] = None
-                        left[1].append(flag)
-                        emit((kind, left[1], top[2]))
-                    else:
-                        emit((kind, [flag], top[2]))
-                roots[-1] = len(out) - 1
-            ops.append(["bin", op, col, 0, prec])
-            want_operand = True
-    except (FormulaError, TypeError):  # refused (the general reader says why)
-        return None
-    if want_operand:
-        return None
-    while ops:
-        if ops[-1][0] in ("(", "call"):
-            return None
-        _reduce(ops.pop(), out, roots)
-    # the names, resolved in reading order now that the text is known to be read: the resolver
-    # is asked what the general reader asks it, no more
-    code: list = []
-    meanings: dict[str, tuple] = {}
-    told = known.get if known else meanings.get
-    try:
-        for ins in out:
-            if ins is None:
-                continue
-            op = ins[0]
-            if op == "name":
-                found = meanings.get(ins[1]) or told(ins[1])
-                if found is None:
-                    found = meanings[ins[1]] = _resolve(ins[1], ins[2], resolve)
-                if len(found) == 1:
-                    code.append((found[0][0], found[0][1], ins[2]))
-                else:
-                    if found[-1][0] in _NARY:
-                        return None  # a spliced chain may join the next operator's (see _reduce)
-                    code.extend([(o, arg, ins[2]) for o, arg in found])
-            elif op in _NARY:
-                code.append((op, tuple(ins[1]), ins[2]))
-            else:
-                code.append(ins)
-    except (FormulaError, TypeError):  # the general reader asks again and reports it
-        return None
-    return tuple(code), used_implicit
 
 
 def _spaced_product(prev: _Token, tok: _Token) -> bool:
