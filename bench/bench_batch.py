@@ -3,8 +3,18 @@
 The class is tests/class_factory.make_class: deterministic (the same students, files and
 bytes on every run: kinds in fixed proportions, names by index), 1,000 students over the
 three seed problems (300 with --quick; BENCH_BATCH_STUDENTS=3000 for issue 13's class). One run
-with 1 job, then one with 2, in this one process, for each protocol, so that both see about
-the same machine load; the ratio is what counts.
+with 1 job, then one with 2, for each protocol, so that both see about the same machine load.
+
+Each run is a `grade` in a process of its own, as a user runs it (start-up, reading the cached
+references and drawing the class report's plots included: nothing is left over from a run
+before). It reports its CPU time: the parent process's, split into the part spent while worker
+processes run beside it (the worker pool, the parallel rendering) and the rest, which no number
+of cores shortens (the serial part: start-up, scanning the class, fingerprints, reading the
+records back, the summaries, writing the files), and its children's. Under load the wall-clock
+ratio says little (the 2-job run gets what the other work leaves it: its CPU over its wall clock
+is printed too); the serial part's share s of the 1-job run's CPU says what two idle cores could
+give at most (Amdahl: 1 / (s + (1 - s) / 2)), and the CPU the 2-job run spends over the 1-job
+run's says how much work running in parallel adds.
 
 "parent writes" is the protocol robograde had before: each worker holds one task and sends
 its record to the parent, which signs, writes and fsyncs every record in turn. It is
@@ -13,8 +23,11 @@ reproduced here (bench only) by handing each record back and queueing nothing ah
 
 from __future__ import annotations
 
+import json
 import os
+import resource
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -26,16 +39,52 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import robograde.batch as batch  # noqa: E402
 from class_factory import PROBLEMS, make_class  # noqa: E402
-from robograde.gradebook import grade_and_report  # noqa: E402
 
 FILES = [str(ROOT / "problems" / f"{p}.yaml") for p in PROBLEMS]
 
 
-def _run(klass: Path, out: Path, cache: Path, jobs: int, fresh: bool = True) -> tuple[float, float]:
-    """(seconds of the whole `grade`, seconds of its grading phase: grade_class, before the reports)."""
+def _cpu() -> tuple[float, float]:
+    """(CPU seconds of this process, of its children that have ended), user + system."""
+    me, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime, children.ru_utime + children.ru_stime
+
+
+def _one(klass: str, out: str, cache: str, jobs: int, fresh: bool, parent_writes: bool) -> dict:
+    """One `grade` in this (fresh) process: its CPU split (see the module docstring) and its grading phase."""
+    import robograde.forked as forked
+    from robograde.gradebook import grade_and_report
+
+    beside = [0.0]  # parent CPU while workers run beside it
+
+    def counted(fn):
+        def call(*args, **kw):
+            before = _cpu()[0]
+            try:
+                return fn(*args, **kw)
+            finally:
+                beside[0] += _cpu()[0] - before
+        return call
+
+    batch._Pool.run = counted(batch._Pool.run)
+    forked.fork_map = counted(forked.fork_map)
+    if parent_writes:
+        batch._handed_over = lambda record, store: ("record", record)
+        batch.QUEUED_PER_WORKER = 0
+    run, _, _ = grade_and_report(FILES, klass, out, cache_dir=cache, jobs=jobs, fresh=fresh)
+    parent, children = _cpu()
+    return {"parent": parent, "beside": beside[0], "children": children, "grading": run.seconds}
+
+
+def _run(klass: Path, out: Path, cache: Path, jobs: int, fresh: bool = True, parent_writes: bool = False) -> dict:
+    """A `grade` in a process of its own: its wall-clock seconds (start-up included) and CPU split (:func:`_one`)."""
     start = time.perf_counter()
-    run, _, _ = grade_and_report(FILES, str(klass), str(out), cache_dir=str(cache), jobs=jobs, fresh=fresh)
-    return time.perf_counter() - start, run.seconds
+    done = subprocess.run([sys.executable, __file__, "--one", json.dumps([str(klass), str(out), str(cache), jobs, fresh,
+                                                                          parent_writes])],
+                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "cli")})
+    wall = time.perf_counter() - start
+    if done.returncode != 0:
+        raise RuntimeError(f"grade --jobs {jobs} failed: {done.stderr.strip()[-2000:]}")
+    return {"wall": wall, **json.loads(done.stdout.strip().splitlines()[-1])}
 
 
 def _files(out: Path) -> dict[str, bytes]:
@@ -45,18 +94,6 @@ def _files(out: Path) -> dict[str, bytes]:
             path = Path(root) / name
             found[path.relative_to(out).as_posix()] = path.read_bytes()
     return found
-
-
-class _ParentWrites:
-    """The earlier protocol, for comparison: records go to the parent, one task per worker."""
-
-    def __enter__(self):
-        self.saved = batch._handed_over, batch.QUEUED_PER_WORKER
-        batch._handed_over = lambda record, store: ("record", record)
-        batch.QUEUED_PER_WORKER = 0
-
-    def __exit__(self, *exc):
-        batch._handed_over, batch.QUEUED_PER_WORKER = self.saved
 
 
 def _burn(n: int = 3_000_000) -> int:
@@ -84,24 +121,52 @@ def _cpu_ceiling() -> float:
     return 2 * alone / (time.perf_counter() - start)
 
 
-def _interleaved(klass: Path, tmp: Path, cache: Path, tag: str, order) -> dict[int, list[tuple[float, float]]]:
-    times: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
-    for n, jobs in enumerate(order):
-        CEILING.append(_cpu_ceiling())
-        times[jobs].append(_run(klass, tmp / f"out-{tag}-{jobs}-{n}", cache, jobs))
-    return times
-
-
-#: The two-process ceilings measured between the runs.
+#: The two-process ceilings measured between the runs, and the 1-minute load averages.
 CEILING: list[float] = []
+LOAD: list[float] = []
 
 
-def _line(label: str, times: dict[int, list[tuple[float, float]]], size: int) -> str:
-    one, two = (statistics.median(t for t, _ in times[j]) for j in (1, 2))
-    g1, g2 = (statistics.median(g for _, g in times[j]) for j in (1, 2))
-    return (f"  {label:15} 1 job {one:7.2f} s   2 jobs {two:7.2f} s   ({size / two:4.0f} students/s)   "
-            f"2 jobs are {one / two:.2f}x faster;  grading phase {g1:7.2f} s -> {g2:7.2f} s ({g1 / g2:.2f}x), "
-            f"reports after it {one - g1:6.2f} s / {two - g2:6.2f} s")
+def _pair(klass: Path, tmp: Path, cache: Path, tag: str, parent_writes: bool = False) -> dict[int, dict]:
+    """A run with 1 job, then one with 2 (each in its own process)."""
+    runs = {}
+    for n, jobs in enumerate((1, 2)):
+        CEILING.append(_cpu_ceiling())
+        LOAD.append(os.getloadavg()[0])
+        runs[jobs] = _run(klass, tmp / f"out-{tag}-{jobs}-{n}", cache, jobs, parent_writes=parent_writes)
+    LOAD.append(os.getloadavg()[0])
+    return runs
+
+
+def amdahl(runs: dict[int, dict]) -> dict:
+    """The CPU account of a pair of runs: the 1-job run's CPU (``t1``, parent and children), the
+    2-job run's (``t2``) and its serial part (parent CPU with no worker beside it), the serial
+    part's share ``s`` of T1, the speed-up two idle cores could give at most (``amdahl`` =
+    1 / (s + (1 - s) / 2)), and the cores the 2-job run had on average (``cores``: its CPU over
+    its wall clock; 2 at most, less when other work holds the machine)."""
+    one, two = runs[1], runs[2]
+    t1, t2 = one["parent"] + one["children"], two["parent"] + two["children"]
+    serial = two["parent"] - two["beside"]
+    share = serial / t1
+    return {"t1": t1, "t2": t2, "serial": serial, "share": share, "amdahl": 1 / (share + (1 - share) / 2),
+            "cores": t2 / two["wall"]}
+
+
+def _line(label: str, runs: dict[int, dict], size: int) -> str:
+    one, two = runs[1], runs[2]
+    return (f"  {label:15} 1 job {one['wall']:7.2f} s   2 jobs {two['wall']:7.2f} s   ({size / two['wall']:4.0f} students/s)   "
+            f"2 jobs are {one['wall'] / two['wall']:.2f}x faster (wall clock);  grading phase {one['grading']:7.2f} s -> "
+            f"{two['grading']:7.2f} s ({one['grading'] / two['grading']:.2f}x)")
+
+
+def _cpu_lines(runs: dict[int, dict]) -> list[str]:
+    one, two = runs[1], runs[2]
+    a = amdahl(runs)
+    return [f"    CPU, 1 job:  parent {one['parent']:6.2f} s, children {one['children']:7.2f} s: T1 = {a['t1']:7.2f} s",
+            f"    CPU, 2 jobs: parent {two['parent']:6.2f} s ({two['beside']:.2f} s of it beside the workers, "
+            f"{a['serial']:.2f} s alone), children {two['children']:7.2f} s: {a['t2']:7.2f} s in all "
+            f"({a['t2'] / a['t1']:.2f}x T1), on {a['cores']:.2f} cores on average (its CPU / its wall clock)",
+            f"    serial part {a['serial']:.2f} s = {100 * a['share']:.1f}% of T1: Amdahl bound on 2 idle cores "
+            f"{a['amdahl']:.2f}x (>= 1.7x needs <= 17.6%)"]
 
 
 def batch_section(quick: bool) -> dict:
@@ -114,24 +179,26 @@ def batch_section(quick: bool) -> dict:
         make_class(tmp / "warm", size=warm)
         cache = tmp / "cache"
         cold = _run(tmp / "warm", tmp / "out-cold", cache, jobs=2)
-        now = _interleaved(tmp / "class", tmp, cache, "now", (1, 2))  # one of each: a bounded `make bench`
-        with _ParentWrites():
-            before = _interleaved(tmp / "class", tmp, cache, "before", (1, 2))
+        now = _pair(tmp / "class", tmp, cache, "now")  # one of each: a bounded `make bench`
+        before = _pair(tmp / "class", tmp, cache, "before", parent_writes=True)
         one, two = _files(tmp / "out-now-1-0"), _files(tmp / "out-now-2-1")
         differ = sorted(f for f in set(one) | set(two) if one.get(f) != two.get(f))
         resumed = _run(tmp / "class", tmp / "out-now-2-1", cache, jobs=2, fresh=False)
-    print(f"  cold cache, {warm} students, 2 jobs: {cold[0]:6.2f} s")
+    print(f"  cold cache, {warm} students, 2 jobs: {cold['wall']:6.2f} s")
     print(_line("workers write:", now, size))
+    print("\n".join(_cpu_lines(now)))
     print(_line("parent writes:", before, size) + "   (the protocol before)")
-    print(f"  re-run, nothing changed:  {resumed[0]:6.2f} s")
+    print("\n".join(_cpu_lines(before)))
+    print(f"  re-run, nothing changed:  {resumed['wall']:6.2f} s")
     print(f"  the limit now: two pure-Python loops side by side run {statistics.median(CEILING):.2f}x one alone "
-          f"(median of {len(CEILING)}, between the runs; {min(CEILING):.2f}-{max(CEILING):.2f}; 2.00 on two idle cores)")
+          f"(median of {len(CEILING)}, between the runs; {min(CEILING):.2f}-{max(CEILING):.2f}; 2.00 on two idle cores); "
+          f"1-minute load {min(LOAD):.2f}-{max(LOAD):.2f}")
     print(f"  output files identical for 1 and 2 jobs (all {len(one)}, byte for byte): "
           f"{'yes' if not differ else 'NO: ' + ', '.join(differ[:5])}")
     print()
-    med = lambda times: tuple(statistics.median(t for t, _ in times[j]) for j in (1, 2))  # noqa: E731
-    return {"students": size, "now": med(now), "before": med(before), "ceiling": statistics.median(CEILING),
-            "identical": not differ}
+    walls = lambda runs: (runs[1]["wall"], runs[2]["wall"])  # noqa: E731
+    return {"students": size, "now": walls(now), "before": walls(before), "ceiling": statistics.median(CEILING),
+            "identical": not differ, "cpu": amdahl(now), "cpu_before": amdahl(before), "load": max(LOAD)}
 
 
 def _rederived_gravity(qref) -> int:
@@ -208,3 +275,7 @@ def references_section(quick: bool) -> dict:
 def run(quick: bool) -> dict:
     """Print both parts; return their figures for the summary of `make bench` (seconds)."""
     return {"grade": batch_section(quick), "references": references_section(quick)}
+
+
+if __name__ == "__main__" and sys.argv[1:2] == ["--one"]:  # one run of `grade`, in a process of its own (see _run)
+    print(json.dumps(_one(*json.loads(sys.argv[2]))))

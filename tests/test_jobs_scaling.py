@@ -98,3 +98,39 @@ def test_the_terminal_width_never_reaches_the_gradebook(klass, one_job, tmp_path
     one, narrow = _files(out), _files(tmp_path / "narrow")
     assert sorted(one) == sorted(narrow)
     assert sorted(f for f in one if one[f] != narrow[f]) == []
+
+
+def test_the_reports_are_made_from_the_records_as_their_files_hold_them(klass, one_job, tmp_path):
+    """`grade` keeps each record as written (or as read and verified, when reused) instead of
+    reading the folder back: what it reports from is what read_run finds on disk, key order included."""
+    from robograde.gradebook import grade_and_report
+
+    _, cache = one_job
+    out = tmp_path / "out"
+    for _ in range(2):  # graded now, then every record reused
+        _, records, _ = grade_and_report(PROBLEM_FILES, str(klass), str(out), cache_dir=str(cache), jobs=2, time_limit=30)
+        on_disk = batch.read_run(out)
+        assert [r["student"] for r in records] == sorted(on_disk.records)
+        assert [json.dumps(r) for r in records] == [json.dumps(on_disk.records[s]) for s in sorted(on_disk.records)]
+
+
+def test_read_back_by_two_processes_the_records_are_those_read_by_one(klass, one_job, tmp_path, monkeypatch):
+    """read_run with two jobs (in chunks of three files) finds the same current, stale and missing
+    records as with one: a record changed by hand, a stray file and a removed record included."""
+    import shutil
+
+    out, _ = one_job
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    files = sorted((copy / "records").glob("*.json"))
+    data = json.loads(files[3].read_text())
+    data["problems"][next(iter(data["problems"]))]["result"]["score"] = 99  # its signature no longer verifies
+    files[3].write_text(json.dumps(data))
+    files[5].unlink()
+    (copy / "records" / "stray.json").write_text("{}")
+    monkeypatch.setattr(batch, "READ_PARALLEL_FROM", 2)
+    monkeypatch.setattr(batch, "READ_CHUNK", 3)
+    for verify in (True, False):
+        alone, two = batch.read_run(copy, verify=verify), batch.read_run(copy, verify=verify, jobs=2)
+        assert (two.records, two.missing, two.stale, two.unverified) == (alone.records, alone.missing, alone.stale, alone.unverified)
+        assert len(two.missing) == (2 if verify else 1) and "stray.json" in two.stale

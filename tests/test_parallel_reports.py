@@ -83,6 +83,23 @@ def test_a_rendering_process_that_dies_changes_no_byte(graded, in_parallel, monk
     assert [f for f in two if two[f] != one[f]] == []
 
 
+def test_a_process_that_dies_making_the_summaries_changes_no_byte(graded, in_parallel, monkeypatch, tmp_path):
+    """The summaries and grades.csv are made by a rendering process too; killed there, the parent makes them."""
+    _, out, _, records, layout, not_graded = graded
+    parent, real = os.getpid(), gradebook.summary
+
+    def dies_in_a_child(*args, **kw):
+        if os.getpid() != parent:
+            os._exit(9)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(gradebook, "summary", dies_in_a_child)
+    write_outputs(tmp_path / "two", records, layout, not_graded, jobs=2)
+    one, two = _reports(out), _reports(tmp_path / "two")
+    assert {"summary.json", "summary.md", "grades.csv"} <= set(two)
+    assert [f for f in two if two[f] != one[f]] == []
+
+
 def test_a_rendering_failure_is_the_one_a_single_job_meets_and_changes_no_output(graded, in_parallel, monkeypatch, tmp_path):
     _, out, _, records, layout, not_graded = graded
     target = tmp_path / "two"

@@ -12,7 +12,8 @@ grades every student against every problem:
   or cannot be read gets an ``invalid`` or ``timeout`` record with the reason,
   and the batch goes on; the workers die with the parent (``kill -9`` too);
 - each student's record is written to ``OUT/records/`` the moment it is done,
-  atomically, and signed; a re-run with the same output folder grades only
+  atomically, and signed, by the worker that graded it (which hands the parent the
+  file's text, so the reports never read the folder back; :attr:`ClassRun.records`); a re-run with the same output folder grades only
   students whose files (or the problems, or robograde) changed, and reuses only
   records it can verify (its own signature, the fingerprint recomputed from the
   inputs); anything else in ``records/`` is regraded or removed;
@@ -607,15 +608,17 @@ class RecordStore:
     hashes: dict
     versions: dict
 
-    def write(self, record: dict) -> None:
+    def write(self, record: dict) -> str:
+        """Write ``record`` (signed, atomically, durably); returns the file's text."""
         student = record["student"]
         record["fingerprint"] = self.fingerprints[student]
         record["problem_sha256"] = self.hashes
         for pid, info in self.versions.get(student, {}).items():  # also when the student could not be graded
             if pid in record["problems"]:
                 record["problems"][pid]["variant"] = info
-        signed = sign_record(record, self.key)
-        write_atomic(record_path(self.folder, student), json.dumps(signed, sort_keys=True, indent=1), durable=True)
+        text = json.dumps(sign_record(record, self.key), sort_keys=True, indent=1)
+        write_atomic(record_path(self.folder, student), text, durable=True)
+        return text
 
     def sync(self) -> None:
         """fsync the records folder: the renames of the records written so far are durable."""
@@ -642,8 +645,12 @@ class _Settings:
     store: RecordStore | None = None
 
 
-def _worker(conn, problems, references, settings: _Settings, parent: int | None = None) -> None:
-    """A worker process: grade the students it is sent until told to stop (or the parent dies)."""
+def _worker(conn, problems, references, settings: _Settings, parent: int | None = None, clock=None) -> None:
+    """A worker process: grade the students it is sent until told to stop (or the parent dies).
+
+    ``clock`` (a double shared with the parent) gets the time (``time.monotonic``, the same clock
+    in every process) at which each step starts: the parent reads it to stop a step that outlasts
+    the limit, without a message per step (without it, each step start is sent as :data:`_STEP`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler: a terminated worker just ends
     if parent is not None:
@@ -661,7 +668,7 @@ def _worker(conn, problems, references, settings: _Settings, parent: int | None 
             record = grade_student(
                 student, files, problems, references, render=settings.render,
                 time_limit=settings.time_limit, symbolic_budget=settings.symbolic_budget, aliases=aliases,
-                step=lambda: conn.send(_STEP), secret=settings.secret,
+                step=_step_signal(conn, clock), secret=settings.secret,
             )
         except MemoryError:
             record = _failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render)
@@ -676,19 +683,30 @@ def _worker(conn, problems, references, settings: _Settings, parent: int | None 
 
 
 def _handed_over(record: dict, store: RecordStore | None) -> tuple:
-    """A worker's message to its parent for a graded student: ``("done", student)`` once the worker
-    has written the record itself, or ``("record", record)`` for the parent to write (no store, or
+    """A worker's message to its parent for a graded student: ``("done", text)`` once the worker
+    has written the record itself (``text``: the record file's text, which the parent keeps instead
+    of reading the file back), or ``("record", record)`` for the parent to write (no store, or
     writing failed here: the parent tries again and reports the error when it fails there too)."""
     if store is not None:
         try:
-            store.write(record)
-            return ("done", record["student"])
+            return ("done", store.write(record))
         except OSError:
             pass
     return ("record", record)
 
 
-#: A worker's message to its parent that it starts a new time-limited step.
+def _step_signal(conn, clock) -> Callable[[], None]:
+    """What a worker does as a step starts: set the shared clock, or (none) tell the parent."""
+    if clock is None:
+        return lambda: conn.send(_STEP)
+
+    def started() -> None:
+        clock.value = time.monotonic()
+
+    return started
+
+
+#: A worker's message to its parent that it starts a new time-limited step (when it has no shared clock).
 _STEP = ("step",)
 #: How far past --time-limit a step may run before its worker is stopped from outside.
 HARD_LIMIT_FACTOR = 1.1
@@ -721,10 +739,17 @@ class _Pool:
 
     def _start(self):
         parent, child = self.ctx.Pipe()
-        proc = self.ctx.Process(target=_worker, args=(child, *self.args, os.getpid()), daemon=True)
+        clock = self.ctx.RawValue("d", 0.0)  # shared memory: when the worker's present step started
+        proc = self.ctx.Process(target=_worker, args=(child, *self.args, os.getpid(), clock), daemon=True)
         proc.start()
         child.close()
-        return {"proc": proc, "conn": parent, "tasks": collections.deque(), "since": 0.0}
+        return {"proc": proc, "conn": parent, "tasks": collections.deque(), "since": 0.0, "clock": clock}
+
+    @staticmethod
+    def _since(w) -> float:
+        """When worker ``w``'s present step started: the later of its last message (or its first
+        task) and the step start it set in the shared clock."""
+        return max(w["since"], w["clock"].value)
 
     def _fill(self, queue: collections.deque) -> None:
         """Send tasks to the workers: up to 1 + QUEUED_PER_WORKER each while many are left, one each
@@ -745,8 +770,8 @@ class _Pool:
 
     def run(self, tasks: list, on_record: Callable[[dict], None], problems,
             on_done: Callable[[str], None] | None = None) -> None:
-        """Grade ``tasks``; each record the parent has to write goes to ``on_record``, and each
-        student whose record a worker wrote itself to ``on_done``."""
+        """Grade ``tasks``; each record the parent has to write goes to ``on_record``, and the text of
+        each record a worker wrote itself to ``on_done``."""
         queue = collections.deque(tasks)
         written = 0
         try:
@@ -756,7 +781,7 @@ class _Pool:
                 waitables = [w["conn"] for w in busy] + [w["proc"].sentinel for w in busy]
                 timeout = 1.0
                 if self.hard_limit and busy:
-                    timeout = min(1.0, max(0.01, min(w["since"] for w in busy) + self.hard_limit - time.monotonic()))
+                    timeout = min(1.0, max(0.01, min(self._since(w) for w in busy) + self.hard_limit - time.monotonic()))
                 ready = wait(waitables, timeout=timeout)
                 for i, w in enumerate(self.workers):
                     if not w["tasks"]:
@@ -774,7 +799,7 @@ class _Pool:
                         code = w["proc"].exitcode
                         record = _failed_record(student, files, problems, "invalid", f"the grading worker crashed (exit status {code})", self.render)
                         record["retry"] = True  # a crash (or the OOM killer) says nothing about the work: grade again next run
-                    elif self.hard_limit and time.monotonic() - w["since"] > self.hard_limit:
+                    elif self.hard_limit and time.monotonic() - self._since(w) > self.hard_limit:
                         record = _failed_record(student, files, problems, "timeout",
                                                 f"one step took longer than {self.hard_limit:g} s (the time limit "
                                                 f"{self.hard_limit / HARD_LIMIT_FACTOR:g} s, plus 10%) and was stopped",
@@ -859,6 +884,9 @@ class ClassRun:
     records_dir: Path
     removed: tuple[str, ...] = ()
     warnings: tuple[str, ...] = ()
+    #: student -> record, of every student of the run: each as its file holds it (the records written
+    #: now from the text written, those reused as read and verified), so that nothing is read twice
+    records: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 def record_path(records: Path, student: str) -> Path:
@@ -905,13 +933,22 @@ class RunRecords:
     unverified: tuple[str, ...] = ()
 
 
-def read_run(out: str | os.PathLike, *, verify: bool = True) -> RunRecords:
+#: The fewest record files read back in parallel (with more than one job), and how many one task reads.
+READ_PARALLEL_FROM = 256
+READ_CHUNK = 128
+
+
+def read_run(out: str | os.PathLike, *, verify: bool = True, jobs: int = 1) -> RunRecords:
     """The current records of an output folder, as its ``students.json`` defines them.
 
     With ``verify`` (what ``grade`` reports from), a record counts only when it carries this
     user's signature: a record file written by anyone else (committed to a repository, copied
     in) is never reported. ``merge`` reads shard folders graded elsewhere without verifying
     and is told which records are not signed here (``unverified``).
+
+    With ``jobs`` > 1 (and at least :data:`READ_PARALLEL_FROM` files), the files are read and
+    checked by up to ``jobs`` forked processes (:func:`robograde.forked.fork_map`), in chunks of
+    :data:`READ_CHUNK`: the same outcome as read here alone.
     """
     folder = Path(out)
     records_dir = folder / "records"
@@ -924,26 +961,45 @@ def read_run(out: str | os.PathLike, *, verify: bool = True) -> RunRecords:
         )
     expected = manifest["students"]
     key = signing_key()
+    files = sorted(records_dir.glob("*.json"))
+
+    def judge(start: int, stop: int) -> list[tuple[str, dict | None]]:
+        return [_judged(f, expected, key, records_dir, verify) for f in files[start:stop]]
+
+    if jobs <= 1 or len(files) < READ_PARALLEL_FROM:
+        judged = judge(0, len(files))
+    else:
+        from . import forked  # (looked up when called: the bench counts the CPU it spends)
+
+        chunks = [(a, min(a + READ_CHUNK, len(files))) for a in range(0, len(files), READ_CHUNK)]
+        parts, _ = forked.fork_map([lambda a=a, b=b: judge(a, b) for a, b in chunks], jobs)
+        judged = [item for part in parts for item in part]
     current, stale, unverified = {}, [], []
-    for f in sorted(records_dir.glob("*.json")):
-        record = _read_json(f)
-        if (
-            _is_record(record)
-            and record["student"] in expected
-            and record.get("fingerprint") == expected[record["student"]]
-            and f.name == record_path(records_dir, record["student"]).name
-        ):
-            if verified(record, key):
-                current[record["student"]] = record
-            elif verify:
-                stale.append(f.name)
-            else:
-                current[record["student"]] = record
-                unverified.append(record["student"])
-        else:
+    for f, (kind, record) in zip(files, judged):
+        if kind == "stale":
             stale.append(f.name)
+            continue
+        current[record["student"]] = record
+        if kind == "unverified":
+            unverified.append(record["student"])
     missing = tuple(s for s in sorted(expected) if s not in current)
     return RunRecords(str(out), manifest, current, missing, tuple(stale), tuple(sorted(unverified)))
+
+
+def _judged(f: Path, expected: dict, key: SigningKey, records_dir: Path, verify: bool) -> tuple[str, dict | None]:
+    """What :func:`read_run` makes of one record file: ``("current", record)``, ``("unverified",
+    record)`` (not signed with ``key``, read without verifying) or ``("stale", None)``."""
+    record = _read_json(f)
+    if (
+        _is_record(record)
+        and record["student"] in expected
+        and record.get("fingerprint") == expected[record["student"]]
+        and f.name == record_path(records_dir, record["student"]).name
+    ):
+        if verified(record, key):
+            return "current", record
+        return ("stale", None) if verify else ("unverified", record)
+    return "stale", None
 
 
 def write_manifest(out: str | os.PathLike, fingerprints: dict[str, str], extra: dict | None = None) -> None:
@@ -1041,13 +1097,20 @@ def grade_class(
     removed = remove_stale_records(records, fingerprints)
 
     store = RecordStore(records, key, fingerprints, hashes, versions)
+    kept: dict[str, dict] = {}  # every record of the run, as its file holds it
 
     def on_record(record: dict) -> None:
-        store.write(record)
+        text = store.write(record)
+        kept[record["student"]] = json.loads(text)
         if progress:
             progress(1)
 
-    def on_done(student: str) -> None:  # a worker wrote the record
+    def on_done(text: str) -> None:  # a worker wrote the record
+        try:
+            record = json.loads(text)
+            kept[record["student"]] = record
+        except (TypeError, ValueError, KeyError):  # not kept: the reports read the records folder instead
+            pass
         if progress:
             progress(1)
 
@@ -1059,6 +1122,7 @@ def grade_class(
             if (_is_record(previous) and previous.get("fingerprint") == fp and verified(previous, key)
                     and not previous.get("retry")):  # crashes, timeouts and links met mid-run are graded again
                 reused += 1
+                kept[student] = previous
                 if progress:
                     progress(1)
                 continue
@@ -1084,4 +1148,5 @@ def grade_class(
         _Pool(workers, problems, references, settings).run(todo, on_record, problems, on_done)
     else:
         store.sync()
-    return ClassRun(len(todo) + len(unusable), reused, from_cache, time.monotonic() - start, records, removed, tuple(warnings))
+    return ClassRun(len(todo) + len(unusable), reused, from_cache, time.monotonic() - start, records, removed, tuple(warnings),
+                    kept)

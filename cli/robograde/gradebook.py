@@ -757,23 +757,29 @@ def write_outputs(out: str | Path, records: Sequence[dict], problems: Layout, no
             return write_outputs(out, records, problems, not_graded, own, jobs=jobs)
     out = Path(out)
     not_graded = list(not_graded)
-    files, report = _rendered(records, problems, not_graded, jobs)
+    files, report, (_, summary_json, summary_md, csv) = _rendered(records, problems, not_graded, jobs)
     stage.folder(out / "feedback", files, keep=_not_feedback)
     from .classreport import PLOTS, summary_lines
 
     stage.folder(out / PLOTS, report.images)
     stage.write(out / "report.html", report.html)
-    data = summary(records, problems, not_graded)
-    stage.write(out / "summary.json", _json(data))
+    stage.write(out / "summary.json", summary_json)
     plots = summary_lines(report)
-    stage.write(out / "summary.md", summary_markdown(data) + ("\n".join(plots) + "\n" if plots else ""))
-    stage.write(out / "grades.csv", grades_csv(records, problems))  # switched in last
+    stage.write(out / "summary.md", summary_md + ("\n".join(plots) + "\n" if plots else ""))
+    stage.write(out / "grades.csv", csv)  # switched in last
+
+
+def _tables(records: Sequence[dict], problems: Layout, not_graded: list[dict]) -> tuple[dict, str, str, str]:
+    """The class's summary (data, summary.json, summary.md before its plot lines) and grades.csv."""
+    data = summary(records, problems, not_graded)
+    return data, _json(data), summary_markdown(data), grades_csv(records, problems)
 
 
 def _rendered(records: Sequence[dict], problems: Layout, not_graded: list[dict], jobs: int):
-    """(feedback file name -> text, the class report) of ``records``: rendered here, or with ``jobs``
-    > 1 the feedback by forked processes, in chunks of :data:`CHUNK` students, while the parent
-    draws the class report (whose plots it may have drawn before, :func:`robograde.classreport.class_report`)."""
+    """(feedback file name -> text, the class report, :func:`_tables`) of ``records``: rendered here,
+    or with ``jobs`` > 1 the summaries and the feedback (in chunks of :data:`CHUNK` students) by
+    forked processes, while the parent draws the class report (whose plots it may have drawn
+    before, :func:`robograde.classreport.class_report`)."""
     names = feedback_names(r["student"] for r in records)
     by_student: dict[str, list[dict]] = {}
     for e in not_graded:
@@ -787,16 +793,20 @@ def _rendered(records: Sequence[dict], problems: Layout, not_graded: list[dict],
 
         return class_report(records, problems)
 
+    def tables():
+        return _tables(records, problems, not_graded)
+
     if jobs <= 1 or len(records) < PARALLEL_FROM:
-        return feedback(0, len(records)), report()
-    from .forked import fork_map
+        return feedback(0, len(records)), report(), tables()
+    from . import forked  # (looked up when called: the bench counts the CPU it spends)
 
     chunks = [(start, min(start + CHUNK, len(records))) for start in range(0, len(records), CHUNK)]
-    parts, drawn = fork_map([lambda a=a, b=b: feedback(a, b) for a, b in chunks], jobs, meanwhile=report)
+    (made, *parts), drawn = forked.fork_map([tables, *(lambda a=a, b=b: feedback(a, b) for a, b in chunks)], jobs,
+                                            meanwhile=report)
     files: dict[str, str] = {}
     for part in parts:
         files.update(part)
-    return files, drawn
+    return files, drawn, made
 
 
 def _feedback_files(records: Sequence[dict], problems: Layout, names: dict[str, str],
@@ -888,12 +898,15 @@ def grade_and_report(
                 run = grade_class(problems, students, out, progress=advance, **kw)
         else:
             run = grade_class(problems, students, out, **kw)
-    graded = read_run(out)
-    if graded.missing:  # every student of the run has a record once grade_class returns; never drop one quietly
-        raise SubmissionError.at(out, ("records",), f"no current record for {', '.join(graded.missing)}; run the same command again")
-    records = [graded.records[s] for s in sorted(graded.records)]
-    write_reports(out, records, layout, not_graded, junit=junit, gradescope=gradescope, digests=digests,
-                  jobs=options.get("jobs") or os.cpu_count() or 1)
+    jobs = options.get("jobs") or os.cpu_count() or 1
+    if set(run.records) == set(wanted):  # every record of the run, as written or as read and verified: none read again
+        records = [run.records[s] for s in sorted(run.records)]
+    else:
+        graded = read_run(out, jobs=jobs)
+        if graded.missing:  # every student of the run has a record once grade_class returns; never drop one quietly
+            raise SubmissionError.at(out, ("records",), f"no current record for {', '.join(graded.missing)}; run the same command again")
+        records = [graded.records[s] for s in sorted(graded.records)]
+    write_reports(out, records, layout, not_graded, junit=junit, gradescope=gradescope, digests=digests, jobs=jobs)
     return run, records, layout
 
 
@@ -933,7 +946,8 @@ def merge_outputs(outs: Sequence[str], into: str, *, junit: str | None = None,
     for o, lay, dig in zip(outs[1:], layouts[1:], digests[1:]):
         if lay != layouts[0] or dig != digests[0]:
             raise SubmissionError.at(o, (), f"graded against different problem files than {outs[0]}; grade every shard with the same problems")
-    runs = [read_run(o, verify=False) for o in outs]  # shards may be graded elsewhere, with another key
+    jobs = jobs or os.cpu_count() or 1
+    runs = [read_run(o, verify=False, jobs=jobs) for o in outs]  # shards may be graded elsewhere, with another key
     for run in runs:
         if run.missing:
             shown = ", ".join(run.missing[:5]) + (", ..." if len(run.missing) > 5 else "")
@@ -965,7 +979,7 @@ def merge_outputs(outs: Sequence[str], into: str, *, junit: str | None = None,
         remove_stale_records(target, merged)
         for r in records:
             write_atomic(record_path(target, r["student"]), json.dumps(r, sort_keys=True, indent=1))
-    write_reports(into, records, layouts[0], not_graded_list, junit=junit, digests=digests[0], jobs=jobs or os.cpu_count() or 1)
+    write_reports(into, records, layouts[0], not_graded_list, junit=junit, digests=digests[0], jobs=jobs)
     notes = [f"{run.folder}: ignored {plural(len(run.stale), 'stale record')} (not of its last run's students)" for run in runs if run.stale]
     notes += [f"{run.folder}: {plural(len(run.unverified), 'record')} not signed with your key (graded by another user or "
               "machine), merged as they are" for run in runs if run.unverified]
