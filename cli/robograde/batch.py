@@ -193,8 +193,13 @@ def load_problems(paths: Iterable[str | os.PathLike]) -> dict[str, ProblemSpec]:
     files: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            # a sealed pack in a problems folder is named (one line, exit 2), never skipped silently
-            files += sorted(f for f in p.iterdir() if f.suffix in PROBLEM_SUFFIXES or f.name.endswith(PACK_SUFFIXES))
+            # every entry of a problems folder is read as a problem, or named (one line, exit 2): a sealed
+            # pack by ProblemSpec.from_file, anything else here; never skipped silently
+            for f in sorted(p.iterdir()):
+                if f.suffix.lower() in PROBLEM_SUFFIXES or f.name.endswith(PACK_SUFFIXES):
+                    files.append(f)
+                else:
+                    raise SpecError.at(str(f), (), _not_problem(f))
         else:
             files.append(p)
     if not files:
@@ -206,6 +211,15 @@ def load_problems(paths: Iterable[str | os.PathLike]) -> dict[str, ProblemSpec]:
             raise SpecError.at(str(f), ("id",), f"problem id {spec.id!r} is also used by {problems[spec.id].source}")
         problems[spec.id] = spec
     return problems
+
+
+def _not_problem(path: Path) -> str:
+    """Why an entry of a problems folder is not read, and what to do (the one line of ``grade FOLDER``)."""
+    what = ("a folder (problems folders are not read recursively)" if path.is_dir()
+            else "a hidden file" if path.name.startswith(".")
+            else f"a {path.suffix} file" if path.suffix else "a file without an extension")
+    return (f"not a problem file ({what}; a problems folder holds .yaml and .yml problem files); "
+            "move it out of the folder, or give the problem files by name")
 
 
 def select_shard(students: Sequence[tuple[str, tuple[str, ...]]], shard: tuple[int, int] | None):
