@@ -422,8 +422,12 @@ class Formula:
             elif op == "neg":
                 value = -args[0]
             elif op == "pow":
+                if args[0] is sympy.E:  # E^u is exp(u)
+                    _refuse_hidden_power(args[1], self._limits)
                 value = sympy.Pow(*args)
             elif op == "call":
+                if arg == "exp":
+                    _refuse_hidden_power(args[0], self._limits)
                 value = _FUNCTIONS[arg][1](*args)
             elif op == "add":
                 value = sympy.Add(args[0], *(-t if minus else t for t, minus in zip(args[1:], arg)))
@@ -547,6 +551,36 @@ class _Compiled:
         self.__class__ = Formula
 
 
+def _refuse_hidden_power(u: sympy.Expr, limits: Limits) -> None:
+    """Refuse an exponent ``u`` that sympy would turn into a power beyond the exponent limit.
+
+    sympy rewrites ``exp(c*log(x))`` (a term of ``u`` that is a number times one logarithm) as
+    ``x**c`` when it builds it; with ``c = 10**10`` and ``x = 1 + 1e-10`` that is a rational with
+    ten billion digits, computed at once (the numbers alone, 2.718..., look harmless). The parser
+    limits written exponents to ``limits.max_exponent``; this keeps the same limit for these."""
+    for term in sympy.Add.make_args(u):
+        factors = sympy.Mul.make_args(term)
+        logs = [f for f in factors if isinstance(f, sympy.log)]
+        rest = [f for f in factors if not isinstance(f, sympy.log)]
+        if len(logs) != 1 or not all(f.is_comparable for f in rest):
+            continue
+        try:
+            c = abs(float(sympy.Mul(*rest))) if rest else 1.0
+        except (OverflowError, TypeError, ValueError):
+            c = math.inf
+        if not c <= limits.max_exponent:
+            raise FormulaError(f"exp(c*log(x)) is the power x^c, and here c = {c:.6g} is larger than the limit "
+                               f"{limits.max_exponent}; write the power out")
+
+
+def _hidden_powers_checked(formula: Formula) -> Formula:
+    """``formula``, once building its sympy form is known to be safe (see :func:`_refuse_hidden_power`):
+    checked only when it calls both exp and log, or raises E to a power with a logarithm."""
+    if "log" in formula.functions and ("exp" in formula.functions or "E" in str(formula)):
+        formula.to_sympy()
+    return formula
+
+
 def _number_text(num: _Number) -> tuple[str, int]:
     """Print a number literal exactly, with its printing precedence."""
     if not num.decimal:
@@ -582,11 +616,11 @@ def parse_formula(text: str, *, resolve: Callable[[str], str | Formula] | None =
     if fast is not None:
         code, program, names, functions, op_count, used = fast
         if program is None:  # compiled by the checked path
-            return Formula(code, limits, used)
-        return _Compiled(code, limits, used, names, functions, op_count, program)
+            return _hidden_powers_checked(Formula(code, limits, used))
+        return _hidden_powers_checked(_Compiled(code, limits, used, names, functions, op_count, program))
     tokens = _tokenize(text, limits, degrees)
     code, used = _parse(tokens, 0, len(tokens) - 1, resolve, limits, implicit, degrees)
-    return Formula(code, limits, used)
+    return _hidden_powers_checked(Formula(code, limits, used))
 
 
 def _spaced_product(prev: _Token, tok: _Token) -> bool:
@@ -617,7 +651,7 @@ def parse_matrix(text: str, *, resolve: Callable[[str], str | Formula] | None = 
 
     def formula(k: int, j: int) -> Formula:
         code, used = _parse(tokens, k, j, resolve, limits, implicit, degrees)
-        return Formula(code, limits, used)
+        return _hidden_powers_checked(Formula(code, limits, used))
 
     def entry(k: int, ends: tuple = (",", "]")) -> tuple[int | None, int, Callable[[], Formula]]:
         """Find the end of the entry starting at tokens[k]. Return the index of the token
