@@ -124,8 +124,11 @@ def _rows(f: dict) -> list[tuple[str, str, str, str, str, str]]:
         if batch and batch.get("grade"):
             g = batch["grade"]
             before, after = g["before"][0] / g["before"][1], g["now"][0] / g["now"][1]
-            rows.append((f"grade {g['students']:,} students, --jobs 2 vs 1", f"{before:.2f}x (parent writes)",
-                         f"{after:.2f}x (workers write)", f"{after / before:.2f}x",
+            cpu = g.get("cpu") or {}
+            account = (f"; serial {100 * cpu['share']:.1f}% of the CPU, Amdahl bound {cpu['amdahl']:.2f}x, "
+                       f"{cpu['cores']:.2f} cores used" if cpu else "")
+            rows.append((f"grade {g['students']:,} students, --jobs 2 vs 1", f"{before:.2f}x (before)",
+                         f"{after:.2f}x (now{account})", f"{after / before:.2f}x",
                          f">= 1.7x (the machine gives {g['ceiling']:.2f}x now)", _verdict(after >= 1.7)))
         else:
             missing("grade, --jobs 2 vs --jobs 1", "batch")
