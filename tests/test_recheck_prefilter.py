@@ -131,7 +131,7 @@ HARD = [
     "exp(theta1)^60*exp(-60*theta1)*({e})",
     "({e})*theta1^(40*m1)/theta1^(40*m1)",
     "({e})*(theta1 + 1e-6)^(60*m1)/theta1^(60*m1)",
-    "exp(1e10*log(1 + 1e-10*m1))*({e})/exp(m1)",
+    "exp(64*log(1 + 1e-10*m1))*({e})/(1 + 1e-10*m1)^64",  # (a hidden power beyond 64 is refused when read)
     "({e}) + 3.14159265358979 - pi",
     "({e})*3.14159265358979/pi",
     "({e})*3.141592653589793238462643383279/pi",
