@@ -130,13 +130,20 @@ def solve_at_section(tmp: Path, quick: bool, cut: float) -> dict:
     at = _at(7)
     after, rc = _process(["solve", str(arm), *at], old=False, cut=cut)
     print(f"  all {len(data['questions'])} questions in one call, numeric path: {_show(after, cut)} (exit {rc})")
-    print(f"  {'question':10} {'before (symbolic, then substituted)':>36} {'after (numeric)':>22} {'ratio':>8}")
+    print(f"  {'question':10} {'before (symbolic, then substituted)':>36} {'after (numeric, median of 3)':>22} {'ratio':>8}")
     # one question of each kind (all 13 are answered in the one call above)
     chosen = ["T0N", "vN", "J0", "JdN", "Mx"] if quick else ["T0N", "vN", "aN", "J0", "JdN", "Mx", "Gx"]
     figures = {"cut": cut, "all in one call": after, "after": {}, "after cpu": {}, "before": {}}
     for qid in chosen:
-        new, _ = _process(["solve", str(arm), "-q", qid, *at], old=False, cut=cut)
-        new_text, new_cpu = _show(new, cut), CPU["last"]
+        # the median of three processes (one with --quick): a single process's CPU time varies by a third
+        runs = []
+        for _ in range(1 if quick else 3):
+            wall, _ = _process(["solve", str(arm), "-q", qid, *at], old=False, cut=cut)
+            runs.append((CPU["last"], wall))
+        runs.sort(key=lambda r: (math.isnan(r[0]), r[0]))
+        new_cpu, new = runs[len(runs) // 2]
+        CPU["last"] = new_cpu
+        new_text = _show(new, cut)
         figures["after"][qid], figures["after cpu"][qid] = new, new_cpu
         if qid not in BEFORE_QUESTIONS[quick]:
             print(f"  {qid:10} {'(not run)':>36} {new_text:>22} {'-':>8}", flush=True)

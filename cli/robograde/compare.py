@@ -27,7 +27,7 @@ import sympy as sp
 
 from . import points
 from .confirm import confirm_entries
-from .diagnose import ATOL, RTOL, close, entry_mistakes, entry_sentence, matrix_mistakes
+from .diagnose import ATOL, RTOL, _median, close, entry_mistakes, entry_sentence, matrix_mistakes
 from .errors import FormulaError
 from .parse import Answer, Unreadable, entry_label
 from .recheck import MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely, lost_to_rounding
@@ -45,14 +45,6 @@ __all__ = [
 
 def _seed(*parts: str) -> int:
     return int.from_bytes(hashlib.sha256("\x00".join(parts).encode()).digest()[:8], "little")
-
-
-def _median(x: np.ndarray) -> float:
-    """``float(np.median(x))`` of a non-empty 1-D array without NaN, the same number, 8x cheaper:
-    the middle value, or the mean (a + b) / 2 of the two middle values, as np.median takes it."""
-    s = np.sort(x)
-    h = len(s) // 2
-    return float(s[h]) if len(s) % 2 else float((s[h - 1] + s[h]) / 2)
 
 
 def _sample(qref: QuestionReference, seed: int, count: int) -> tuple[dict, np.ndarray]:
@@ -508,8 +500,7 @@ def _evaluate_answer(rows, values, k) -> np.ndarray:
                 if isinstance(formula, Unreadable):
                     out[:, r, c] = np.nan
                     continue
-                v = formula.evaluate(values)
-                out[:, r, c] = np.broadcast_to(np.asarray(v, dtype=float), (k,))
+                out[:, r, c] = formula.evaluate(values)  # a constant's () broadcasts over the k points
     return out
 
 
@@ -521,6 +512,7 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
     """What the student reads: one line per wrong entry (named M[1,2], 1-based), then the mistakes no
     entry line explains, then how entries written with implicit products were read."""
     question = qref.question
+    symbols = qref.problem_ref.symbols  # the problem's symbols, for the names of a counterexample point
     label = {e.index: entry_label(question.id, e.index, qref.shape) for e in entries}
     read_as = [Sentence.of(f"{label[e.index]}: read '{e.read_as[0]}' as '", EntryAsRead(e.index, e.read_as[1]), "'.")
                for e in entries if e.read_as]
@@ -546,7 +538,7 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
         sentence: list = [" ".join(entry_sentence(c, e) for c in e.mistakes) or "not equal to the correct value."]
         point: list = []
         for k, (n, v) in enumerate(e.counterexample or ()):
-            point += [", " if k else "", sp.Symbol(n), f"={_fmt(v)}"]
+            point += [", " if k else "", symbols.get(n) or sp.Symbol(n), f"={_fmt(v)}"]
         if e.counterexample and "undefined" in e.mistakes:
             sentence += [" For example at ", *point, " it is undefined"
                          + (f", where the correct value is {_fmt(e.expected)}." if reveal else ".")]

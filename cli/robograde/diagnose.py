@@ -22,6 +22,14 @@ RTOL = 1e-6
 ATOL = 1e-9
 
 
+def _median(x: np.ndarray) -> float:
+    """``float(np.median(x))`` of a non-empty 1-D array without NaN, the same number, several times
+    cheaper: the middle value, or the mean (a + b) / 2 of the two middle values, as np.median takes it."""
+    s = np.sort(x)
+    h = len(s) // 2
+    return float(s[h]) if len(s) % 2 else float((s[h - 1] + s[h]) / 2)
+
+
 def close(a: np.ndarray, b: np.ndarray, scale: float) -> np.ndarray:
     return np.abs(a - b) <= ATOL * scale + RTOL * np.abs(b)
 
@@ -40,7 +48,7 @@ def entry_mistakes(a, b, scale, qref: QuestionReference, r, c, values, idx) -> t
         ratio = a / b
     finite = np.isfinite(ratio) & (np.abs(b) > 1e-6 * scale)
     if finite.sum() >= 3:
-        k = float(np.median(ratio[finite]))
+        k = _median(ratio[finite])
         if np.all(np.abs(ratio[finite] - k) <= 1e-6 * max(1.0, abs(k))) and abs(k) > 1e-9:
             return ("constant_factor",)
     terms_fn = qref.terms[r][c]
