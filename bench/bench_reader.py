@@ -5,8 +5,9 @@ Three figures, each against a baseline measured in the same run:
 - tokenising and parsing the entries of a generated class (``parse_formula`` as grading calls it:
   implicit products, degrees, names resolved against Craig 6.7's symbols), against the previous
   reader kept in ``bench/baseline_safeexpr.py``, alternating the two on the same texts;
-- checking Craig 6.7 M, V, G submissions in one process (parse + compare + grade, numeric verdicts),
-  every entry of every submission distinct so that no memo helps, against the same loop run on a
+- checking Craig 6.7 M, V, G submissions in one process (parse + compare + grade, numeric verdicts,
+  the garbage collector tuned as `grade`'s workers tune it), every entry of every submission
+  distinct so that no memo helps, against the same loop run on a
   baseline revision of the package (``BENCH_READER_BASELINE``, default 382265a, extracted with
   ``git archive``) in a child process, alternating rounds.
 
@@ -130,6 +131,12 @@ def throughput(n: int, rounds: int = 3, wrong: float = 0.3) -> dict:
     from robograde.parse import parse_submission
     from robograde.spec import ProblemSpec
 
+    try:
+        from robograde.limits import tune_collector_for_grading
+    except ImportError:  # the baseline revision has no such tuning: it grades with the default collector
+        def tune_collector_for_grading():
+            return None
+
     craig = ProblemSpec.from_file(PROBLEM)
     problem = replace(craig, questions=tuple(craig.question(q) for q in ("M", "V", "G")))
     subs = distinct_submissions(n, wrong=wrong)
@@ -139,6 +146,7 @@ def throughput(n: int, rounds: int = 3, wrong: float = 0.3) -> dict:
         warm = distinct_submissions(3, seed=1)  # derive and compile the references; other texts
         for data in warm:
             grade_submission(parse_submission(data, problem, resolver=ref.resolver), ref, symbolic_budget=None)
+        tune_collector_for_grading()  # as each grading worker of `grade` does before its first student
         got = []
         start = time.process_time()  # this process's CPU time: other work on the machine counts less
         for i, data in enumerate(subs):

@@ -55,7 +55,7 @@ from .compare import ProblemReference, Verdict
 from .errors import ResourceLimitError, RobogradeError, SpecError, SubmissionError, format_path
 from .forked import die_with_parent as _die_with_parent
 from .grade import QuestionResult, SubmissionResult, grade_submission
-from .limits import memory_limit, time_budget
+from .limits import memory_limit, time_budget, tune_collector_for_grading
 from .parse import Answer, Submission, read_submissions
 from .refcache import ReferenceCache, _prepare
 from .roster import LINK_REASON, SubmissionFile, discover_students, file_name, special_reason
@@ -670,6 +670,7 @@ def _worker(conn, problems, references, settings: _Settings, parent: int | None 
     if parent is not None:
         _die_with_parent(parent)
     memory_limit(settings.memory_bytes)
+    tune_collector_for_grading()
     while True:
         try:
             task = conn.recv()

@@ -147,3 +147,23 @@ def memory_limit(max_bytes: int | None) -> None:
     _soft, hard = resource.getrlimit(resource.RLIMIT_AS)
     limit = max_bytes if hard == resource.RLIM_INFINITY else min(max_bytes, hard)
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+
+
+#: Allocations between collections of the youngest generation in a grading worker (CPython's default is 700).
+GRADING_GC_THRESHOLD = 20_000
+
+
+def tune_collector_for_grading() -> None:
+    """Tune Python's cyclic garbage collector for a process that grades many submissions.
+
+    What exists when grading starts (imported modules, the references, their compiled kernels:
+    some 400,000 objects) lives as long as the process, yet every full collection would walk it
+    again; ``gc.freeze`` leaves it out of all later collections. The youngest generation is then
+    collected every :data:`GRADING_GC_THRESHOLD` allocations rather than 700: a submission's
+    short-lived objects are freed by reference counting, and cycles are still collected, only in
+    larger batches. Verdicts do not depend on it (nothing graded reads the collector's state);
+    grading is about a quarter faster per core (``make bench``, the reader section)."""
+    import gc
+
+    gc.freeze()
+    gc.set_threshold(GRADING_GC_THRESHOLD, 20, 100)
