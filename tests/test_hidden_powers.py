@@ -20,10 +20,26 @@ from robograde.safeexpr import parse_formula
     "exp(1 + 10^10*log(theta1)/3)",
     "exp(-(10^5)*log(2 + theta1))",
     "2*exp(pi*10^9*log(1 + 1e-12))",
+    "exp(2)^(10000000000*log(1.0000000001))",  # exp(k)^u is exp(k*u): the same power
+    "sqrt(E)^(10000000000*log(1.0000000001))",
+    "(E*E)^(10000000000*log(1.0000000001))",
+    "exp(64)^(64*log(theta1))",  # 64 * 64 = 4096 > 64
 ])
 def test_exp_of_a_huge_multiple_of_a_log_is_refused(text):
     with pytest.raises(FormulaError, match=r"exp\(c\*log\(x\)\) is the power x\^c"):
         parse_formula(text)
+
+
+def test_the_latex_exponential_to_a_huge_multiple_of_a_log_is_refused():
+    from robograde.names import NameResolver
+    from robograde.spec import ProblemSpec
+    from robograde.texinput import read_latex_entry
+    from conftest import PROBLEMS
+
+    resolver = NameResolver(ProblemSpec.from_file(PROBLEMS / "craig-6.7-planar-rr.yaml"))
+    for text in (r"(e^{2})^{10000000000\ln(1.0000000001)}", r"e^{10^{10}\ln(1 + 10^{-10})}"):
+        with pytest.raises(FormulaError):
+            read_latex_entry(text, resolver, set())
 
 
 def test_e_to_a_huge_multiple_of_a_log_is_refused():
@@ -35,6 +51,7 @@ def test_e_to_a_huge_multiple_of_a_log_is_refused():
     ("exp(2*log(theta1))", sp.Symbol("theta1") ** 2),
     ("exp(theta1*log(2))", sp.exp(sp.Symbol("theta1") * sp.log(2))),
     ("exp(1 + 3*log(2))", 8 * sp.E),
+    ("exp(2)^(3*log(theta1))", sp.Symbol("theta1") ** 6),
     ("log(theta1) + exp(theta1)", sp.log(sp.Symbol("theta1")) + sp.exp(sp.Symbol("theta1"))),
 ])
 def test_exp_and_log_within_the_limit_read_as_written(text, expected):

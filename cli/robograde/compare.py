@@ -420,6 +420,8 @@ def _lost_to_rounding(formula, qref: QuestionReference, r, c, values, points, sc
     """Whether the entry, too large for the 40-digit recheck, mismatches only within rounding (recheck.py)."""
     if getattr(qref, "sealed", False) or not hasattr(formula, "op_count"):
         return False
+    if formula.op_count <= MAX_ANSWER_OPS and qref.op_count(r, c) <= MAX_REFERENCE_OPS:
+        return False  # small enough for 40 digits, which had no evidence (a value not real there): not rounding
     return lost_to_rounding(formula, qref.exact[r, c], qref.problem_ref.symbols, values, points, scale,
                             reference_ops=qref.op_count(r, c))
 

@@ -166,4 +166,4 @@ def tune_collector_for_grading() -> None:
     import gc
 
     gc.freeze()
-    gc.set_threshold(GRADING_GC_THRESHOLD, 20, 100)
+    gc.set_threshold(GRADING_GC_THRESHOLD, 10, 10)  # the older generations as often, relative to it, as by default

@@ -42,7 +42,7 @@ class Sample(dict):
     def _refuse(self, *args, **kwargs):
         raise TypeError("sample points are shared read-only; copy them with dict(...) to change values")
 
-    __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = _refuse  # type: ignore[assignment]
+    __setitem__ = __delitem__ = __ior__ = update = pop = popitem = setdefault = clear = _refuse  # type: ignore[assignment]
 
     def __reduce__(self):  # pickled (sent to a worker) as the plain values
         return (dict, (dict(self),))
@@ -71,13 +71,17 @@ class Pool:
             out = np.asarray(fn(dict(zip(self.names, self.table[:, missing]))))
             if kept is None:
                 kept = found[0] = np.empty((self.size, *out.shape[1:]), dtype=out.dtype)
+            if out.shape[1:] != kept.shape[1:] or out.dtype != kept.dtype:  # not point by point: never kept
+                return np.asarray(fn(dict(zip(self.names, self.table[:, index]))))
             kept[missing] = out
             done[missing] = True
         return kept[index]
 
     def choose(self, index: np.ndarray) -> Sample:
         out = Sample()
-        dict.update(out, zip(self.names, self.table[:, index]))
+        values = self.table[:, index]
+        values.flags.writeable = False  # the answer is evaluated at exactly the points the pool's values are for
+        dict.update(out, zip(self.names, values))
         out.pool, out.index = self, index
         return out
 

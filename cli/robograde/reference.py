@@ -525,10 +525,11 @@ def _cartesian_numeric(pr: ProblemReference, question: Question) -> Callable[[di
 
     def evaluate(values: dict) -> np.ndarray:
         with np.errstate(all="ignore"):
-            Jn = J(values)
-            if not np.isfinite(Jn).all():
-                return np.full(Jn.shape[:1] + (0, 0), np.nan)
+            Jn = np.array(J(values), dtype=float)
+            bad = ~np.isfinite(Jn).all(axis=(1, 2))  # undefined at some points: undefined there, not everywhere
+            Jn[bad] = 0.0
             Jinv = np.linalg.pinv(Jn)
+            Jinv[bad] = np.nan
             JinvT = np.swapaxes(Jinv, 1, 2)
             if question.ask == "cartesian_mass_matrix":
                 return JinvT @ M(values) @ Jinv

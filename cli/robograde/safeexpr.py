@@ -424,6 +424,8 @@ class Formula:
             elif op == "pow":
                 if args[0] is sympy.E:  # E^u is exp(u)
                     _refuse_hidden_power(args[1], self._limits)
+                elif isinstance(args[0], sympy.exp):  # exp(k)^u (also E^2, sqrt(E)) is exp(k*u)
+                    _refuse_hidden_power(sympy.Mul(args[0].args[0], args[1]), self._limits)
                 value = sympy.Pow(*args)
             elif op == "call":
                 if arg == "exp":
@@ -569,8 +571,8 @@ def _refuse_hidden_power(u: sympy.Expr, limits: Limits) -> None:
         except (OverflowError, TypeError, ValueError):
             c = math.inf
         if not c <= limits.max_exponent:
-            raise FormulaError(f"exp(c*log(x)) is the power x^c, and here c = {c:.6g} is larger than the limit "
-                               f"{limits.max_exponent}; write the power out")
+            raise FormulaError(f"exp(c*log(x)) is the power x^c, and here c = {c:.6g}: an exponent may be at most "
+                               f"{limits.max_exponent}, however it is written")
 
 
 def _hidden_powers_checked(formula: Formula) -> Formula:
