@@ -215,10 +215,14 @@ def test_folded_program_has_no_operations_with_zero_or_one():
     spends over a fifth of its operations on those)."""
     kernel = compile_kernel(load("puma560").robot, "numpy")
     for fn in (kernel.tau_function, kernel.mvg_function):
-        source = fn.source
-        for pattern in (r"\b1\.0 \*", r"\* 1\.0\b", r"\(-1\.0\) \*", r"\b0\.0 \*", r"\* 0\.0\b", r"\+ 0\.0\b", r"\b0\.0 \+"):
-            assert not re.search(pattern, source), pattern
-        assert source.count(" = cos(") + source.count(" = sin(") <= 2 * 6, "one sin and one cos per joint angle"
+        constants = {fn.inputs + k: x for k, (op, x) in enumerate(fn.steps) if op == "const"}
+        for op, operands in fn.steps:
+            if op == "mul":
+                assert not any(constants.get(r) in (0.0, 1.0, -1.0) for r in operands), "a multiply by 0 or +-1"
+            if op == "add":
+                assert not any(constants.get(r) == 0.0 for r in operands), "an add of 0"
+        trig = sum(1 for op, x in fn.steps if op == "call" and x[0] in ("sin", "cos"))
+        assert trig <= 2 * 6, "one sin and one cos per joint angle"
 
 
 def test_fallback_is_used_without_symengine(monkeypatch):

@@ -140,105 +140,120 @@ _FUNCTIONS = {"sin": (math.sin, np.sin), "cos": (math.cos, np.cos), "tan": (math
               "Abs": (abs, np.abs), "atan2": (math.atan2, np.arctan2)}
 
 
-class _Printer:
-    """Prints a program as Python statements over named columns, evaluated left to right.
+class _Steps:
+    """A program as numbered steps over registers, evaluated in order (no generated source, no exec).
 
-    Numbers become doubles once (``float`` of the exact rational, correctly rounded); integer
-    powers become products; every call of sin, cos, ... gets a name of its own, once.
+    Registers 0 .. len(args) - 1 hold the inputs; each step writes the next register. Numbers
+    become doubles once (``float`` of the exact rational, correctly rounded); integer powers
+    become products; every call of sin, cos, ... is one step, made once. A step is
+    ``(op, operands)``: ``("const", value)``, ``("add", regs)``, ``("mul", regs)`` (left to
+    right), ``("inv", reg)`` (1 / x), ``("neg", reg)``, ``("pow", (base, exponent))``,
+    ``("call", (name, regs))``.
     """
 
-    def __init__(self, names: dict):
-        self.names = dict(names)  # symbol -> Python name
-        self.lines: list[str] = []
-        self.calls: dict[sp.Expr, str] = {}
+    def __init__(self, args: Sequence[sp.Symbol]):
+        self.regs = {s: k for k, s in enumerate(args)}  # symbol -> register
+        self.width = len(args)
+        self.steps: list[tuple] = []
+        self.calls: dict[sp.Expr, int] = {}
 
-    def name(self, symbol: sp.Symbol) -> str:
-        if symbol not in self.names:
-            raise EngineError(f"the compiled kernel has no value for {symbol}")
-        return self.names[symbol]
+    def _emit(self, op: str, operands) -> int:
+        self.steps.append((op, operands))
+        return self.width + len(self.steps) - 1
 
-    def __call__(self, e: sp.Expr) -> str:
+    def __call__(self, e: sp.Expr) -> int:
+        """The register that holds ``e`` (its steps appended)."""
         if e.is_Symbol:
-            return self.name(e)
+            if e not in self.regs:
+                raise EngineError(f"the compiled kernel has no value for {e}")
+            return self.regs[e]
         if e.is_Number or e.is_NumberSymbol:
             value = float(e)
             if not math.isfinite(value):
                 raise EngineError(f"the compiled kernel cannot use the constant {e}")
-            return repr(value) if value >= 0 else f"({value!r})"
+            return self._emit("const", value)
         if e.is_Add:
-            terms = [self(t) for t in e.args]
-            return "(" + " + ".join(terms) + ")"
+            return self._emit("add", tuple(self(t) for t in e.args))
         if e.is_Mul:
             coeff, factors = e.as_coeff_mul()
-            body = " * ".join(self(f) for f in factors)
+            body = self._emit("mul", tuple(self(f) for f in factors))
             if coeff == 1:
-                return f"({body})"
+                return body
             if coeff == -1:
-                return f"(-({body}))"
-            return f"({self(coeff)} * {body})"
+                return self._emit("neg", body)
+            return self._emit("mul", (self(coeff), body))
         if e.is_Pow:
             base, exp = e.args
             if exp.is_Integer and 0 < exp <= 8:
-                b = self(base)
-                return "(" + " * ".join([b] * int(exp)) + ")"
+                return self._emit("mul", (self(base),) * int(exp))
             if exp.is_Integer and -8 <= exp < 0:
-                b = self(base)
-                return "(1.0 / (" + " * ".join([b] * int(-exp)) + "))"
+                return self._emit("inv", self._emit("mul", (self(base),) * int(-exp)))
             if exp == sp.S.Half:
                 return self._call("sqrt", (base,), e)
-            return f"({self(base)} ** {self(exp)})"
+            return self._emit("pow", (self(base), self(exp)))
         name = type(e).__name__
         if name in _FUNCTIONS:
             return self._call(name, e.args, e)
         raise EngineError(f"the compiled kernel cannot evaluate {name}")
 
-    def _call(self, fn: str, args: Sequence[sp.Expr], key: sp.Expr) -> str:
+    def _call(self, fn: str, args: Sequence[sp.Expr], key: sp.Expr) -> int:
         if key not in self.calls:
-            text = f"{fn}({', '.join(self(a) for a in args)})"
-            self.calls[key] = f"_f{len(self.calls)}"
-            self.lines.append(f"    {self.calls[key]} = {text}")
+            self.calls[key] = self._emit("call", (fn, tuple(self(a) for a in args)))
         return self.calls[key]
 
     def assign(self, symbol: sp.Symbol, e: sp.Expr) -> None:
-        text = self(e)
-        target = f"_x{len(self.names)}"
-        self.names[symbol] = target
-        self.lines.append(f"    {target} = {text}")
+        self.regs[symbol] = self(e)
 
 
-def _numpy_source(args: Sequence[sp.Symbol], program: Program) -> str:
-    """Python source of ``def kernel(a0, a1, ...)`` returning the outputs as a tuple."""
-    printer = _Printer({s: f"a{k}" for k, s in enumerate(args)})
-    for symbol, expr in program.assignments:
-        printer.assign(symbol, expr)
-    outputs = [printer(e) for e in program.outputs]
-    header = f"def kernel({', '.join(f'a{k}' for k in range(len(args)))}):"
-    return "\n".join([header, *printer.lines, f"    return ({', '.join(outputs)},)", ""])
+def _run_steps(steps: Sequence[tuple], outputs: Sequence[int], inputs: Sequence, functions: Mapping[str, Callable]) -> list:
+    """The outputs of ``steps`` (see :class:`_Steps`) from ``inputs``: floats with ``math``'s
+    functions, arrays with numpy's."""
+    regs = list(inputs)
+    put = regs.append
+    for op, x in steps:
+        if op == "add" or op == "mul":
+            value = regs[x[0]]
+            if op == "add":
+                for k in x[1:]:
+                    value = value + regs[k]
+            else:
+                for k in x[1:]:
+                    value = value * regs[k]
+            put(value)
+        elif op == "const":
+            put(x)
+        elif op == "call":
+            put(functions[x[0]](*(regs[k] for k in x[1])))
+        elif op == "neg":
+            put(-regs[x])
+        elif op == "inv":
+            put(1.0 / regs[x])
+        else:  # pow
+            put(regs[x[0]] ** regs[x[1]])
+    return [regs[k] for k in outputs]
 
 
 def _numpy_function(args: Sequence[sp.Symbol], program: Program) -> Callable[[np.ndarray], np.ndarray]:
-    """inputs (B, len(args)) -> outputs (B, n_outputs), by the generated source."""
-    source = _numpy_source(args, program)
-    code = compile(source, "<robograde compiled kernel>", "exec")
-    scalar_ns = {name: fns[0] for name, fns in _FUNCTIONS.items()}
-    array_ns = {name: fns[1] for name, fns in _FUNCTIONS.items()}
-    # The source holds no text from any file: symbols are printed as generated names (a0, _x3, ...),
-    # constants as float reprs, calls only from _FUNCTIONS; anything else is an EngineError (_Printer).
-    exec(code, scalar_ns)
-    exec(code, array_ns)
-    one, many = scalar_ns["kernel"], array_ns["kernel"]
-    width = len(program.outputs)
+    """inputs (B, len(args)) -> outputs (B, n_outputs), by running the program's steps."""
+    compiled = _Steps(args)
+    for symbol, expr in program.assignments:
+        compiled.assign(symbol, expr)
+    outputs = tuple(compiled(e) for e in program.outputs)
+    steps = tuple(compiled.steps)
+    scalar = {name: fns[0] for name, fns in _FUNCTIONS.items()}
+    array = {name: fns[1] for name, fns in _FUNCTIONS.items()}
+    width = len(outputs)
 
     def one_row(row: np.ndarray) -> np.ndarray:
         try:
-            return np.array([one(*row.tolist())], dtype=float).reshape(1, width)
+            return np.array([_run_steps(steps, outputs, row.tolist(), scalar)], dtype=float).reshape(1, width)
         except (ArithmeticError, ValueError):  # math's domain errors: numpy's inf and nan instead
             return many_rows(row[None])
 
     def many_rows(x: np.ndarray) -> np.ndarray:
         out = np.empty((x.shape[0], width))
         with np.errstate(all="ignore"):
-            for k, column in enumerate(many(*np.ascontiguousarray(x.T))):
+            for k, column in enumerate(_run_steps(steps, outputs, list(np.ascontiguousarray(x.T)), array)):
                 out[:, k] = column
         return out
 
@@ -246,7 +261,8 @@ def _numpy_function(args: Sequence[sp.Symbol], program: Program) -> Callable[[np
         return one_row(x[0]) if x.shape[0] == 1 else many_rows(x)
 
     evaluate.one = one_row  # type: ignore[attr-defined]
-    evaluate.source = source  # type: ignore[attr-defined]
+    evaluate.steps = steps  # type: ignore[attr-defined]
+    evaluate.inputs = len(args)  # type: ignore[attr-defined]
     return evaluate
 
 
