@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import sympy as sp
 
@@ -33,3 +36,13 @@ def random_point(robot, rng: np.random.Generator) -> dict:
 def numeric(matrix, point) -> np.ndarray:
     """Evaluate a sympy matrix at a point to a float array."""
     return np.array(sp.Matrix(matrix).xreplace({k: sp.Float(v, 30) for k, v in point.items()}).evalf(30), dtype=float)
+
+
+def output_files(out: Path) -> dict[str, bytes]:
+    """Every file of an output folder by its path inside it (to compare two runs byte for byte)."""
+    found = {}
+    for root, _, names in os.walk(out):
+        for name in names:
+            path = Path(root) / name
+            found[path.relative_to(out).as_posix()] = path.read_bytes()
+    return found

@@ -5,7 +5,6 @@ write and sign their own records; the parent writes none of them but the ones it
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pytest
@@ -14,6 +13,7 @@ from click.testing import CliRunner
 import robograde.batch as batch
 from class_factory import PROBLEMS, make_class
 from conftest import PROBLEMS as PROBLEM_DIR
+from helpers import output_files as _files
 from robograde.commands import cli
 
 PROBLEM_FILES = [str(PROBLEM_DIR / f"{p}.yaml") for p in PROBLEMS]
@@ -24,16 +24,6 @@ def _grade(klass: Path, out: Path, cache: Path, jobs: int, *extra: str):
                                       "--cache", str(cache), "--jobs", str(jobs), "--time-limit", "30", *extra])
     assert result.exit_code == 0, result.output
     return result
-
-
-def _files(out: Path) -> dict[str, bytes]:
-    """Every file of an output folder by its path inside it."""
-    found = {}
-    for root, _, names in os.walk(out):
-        for name in names:
-            path = Path(root) / name
-            found[path.relative_to(out).as_posix()] = path.read_bytes()
-    return found
 
 
 @pytest.fixture(scope="module")

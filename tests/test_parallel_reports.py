@@ -14,21 +14,12 @@ import pytest
 import robograde.gradebook as gradebook
 from class_factory import PROBLEMS, make_class
 from conftest import PROBLEMS as PROBLEM_DIR
+from helpers import output_files as _files
 from robograde.batch import read_run
 from robograde.forked import fork_map
 from robograde.gradebook import grade_and_report, merge_outputs, write_outputs
 
 PROBLEM_FILES = [str(PROBLEM_DIR / f"{p}.yaml") for p in PROBLEMS]
-
-
-def _files(out: Path) -> dict[str, bytes]:
-    """Every file of an output folder by its path inside it."""
-    found = {}
-    for root, _, names in os.walk(out):
-        for name in names:
-            path = Path(root) / name
-            found[path.relative_to(out).as_posix()] = path.read_bytes()
-    return found
 
 
 def _reports(out: Path) -> dict[str, bytes]:

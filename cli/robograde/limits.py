@@ -162,7 +162,7 @@ def tune_collector_for_grading() -> None:
     collected every :data:`GRADING_GC_THRESHOLD` allocations rather than 700: a submission's
     short-lived objects are freed by reference counting, and cycles are still collected, only in
     larger batches. Verdicts do not depend on it (nothing graded reads the collector's state);
-    grading is about a quarter faster per core (``make bench``, the reader section)."""
+    grading is faster per core (``make bench``, the reader section, grades the same way)."""
     import gc
 
     gc.freeze()
