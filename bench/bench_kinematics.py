@@ -126,22 +126,28 @@ def solve_at_section(tmp: Path, quick: bool, cut: float) -> dict:
     print("== kinematic and Cartesian questions, solve --at with every value given, 7-joint arm (process)")
     import_s, _ = _process(["--help"], old=False, cut=60)
     print(f"  process start-up (robograde --help): {import_s:.2f} s")
+    floor = []  # the yardstick: a process that only imports what the numeric path needs
+    for _ in range(1 if quick else 5):
+        _process([], old="import sympy, numpy", cut=60)
+        floor.append(CPU["last"])
+    print(f"  yardstick, python -c 'import sympy, numpy' (best of {len(floor)}): cpu {min(floor):.2f} s")
     data = yaml.safe_load(arm.read_text())
     at = _at(7)
     after, rc = _process(["solve", str(arm), *at], old=False, cut=cut)
     print(f"  all {len(data['questions'])} questions in one call, numeric path: {_show(after, cut)} (exit {rc})")
-    print(f"  {'question':10} {'before (symbolic, then substituted)':>36} {'after (numeric, median of 3)':>22} {'ratio':>8}")
+    print(f"  {'question':10} {'before (symbolic, then substituted)':>36} {'after (numeric, best of 5)':>22} {'ratio':>8}")
     # one question of each kind (all 13 are answered in the one call above)
     chosen = ["T0N", "vN", "J0", "JdN", "Mx"] if quick else ["T0N", "vN", "aN", "J0", "JdN", "Mx", "Gx"]
     figures = {"cut": cut, "all in one call": after, "after": {}, "after cpu": {}, "before": {}}
     for qid in chosen:
-        # the median of three processes (one with --quick): a single process's CPU time varies by a third
+        # the best of five processes (one with --quick), as timeit advises: other work on this shared
+        # machine only ever slows a run down (the same process's CPU time varies up to 2x from minute to minute)
         runs = []
-        for _ in range(1 if quick else 3):
+        for _ in range(1 if quick else 5):
             wall, _ = _process(["solve", str(arm), "-q", qid, *at], old=False, cut=cut)
             runs.append((CPU["last"], wall))
         runs.sort(key=lambda r: (math.isnan(r[0]), r[0]))
-        new_cpu, new = runs[len(runs) // 2]
+        new_cpu, new = runs[0]
         CPU["last"] = new_cpu
         new_text = _show(new, cut)
         figures["after"][qid], figures["after cpu"][qid] = new, new_cpu

@@ -123,7 +123,7 @@ def cli():
 def solve_command(problem, questions, fmt, at, budget, fragment, student, secret_file):
     """Print the answer key of PROBLEM (a problem YAML file)."""
     from .engine.answers import PoseError
-    from .pack import NO_KEY, is_pack
+    from .packfile import NO_KEY, is_pack
     from .report import solution_json, solution_latex, solution_text, solution_yaml
     from .solving import parse_values, solve
     from .spec import ProblemSpec
@@ -648,8 +648,18 @@ def autograde_command(root, prepare):
         run_autograder(root, log=click.echo)
 
 
+#: Thread counts of the numeric libraries numpy may load, unless the user set them: one thread.
+#: Every array robograde computes is small (a 6x6 matrix at 96 points), so threads only cost
+#: start-up (OpenBLAS starts one per core when numpy is imported, ~50 ms of CPU here), and a
+#: reduction split across a machine's threads may round differently from one split across
+#: another's: one thread computes the same numbers on every machine. `grade --jobs` runs processes.
+_ONE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def main(argv=None):
-    """Entry point of the ``robograde`` console script."""
+    """Entry point of the ``robograde`` console script (numeric libraries on one thread, see _ONE_THREAD)."""
+    for name in _ONE_THREAD:
+        os.environ.setdefault(name, "1")
     return cli.main(args=argv, prog_name="robograde")
 
 

@@ -58,6 +58,7 @@ from .engine.simplify import SafetyNetWarning
 from .errors import FormulaError, SpecError, SubmissionError
 from .escape import printable
 from .names import NameResolver
+from .packfile import FORMAT, GZIP_MAGIC, NO_KEY, is_pack
 from .recheck import DIGITS, MAX_ANSWER_OPS, MAX_POINTS, MAX_REFERENCE_OPS, _value
 from .reference import SAMPLES, ProblemReference
 from .spec import ASKS, TIME, FeedbackRule, Parameter, ProblemSpec, Question, Tolerance
@@ -69,17 +70,15 @@ __all__ = [
     "check_pack", "is_pack", "read_pack", "seal", "seal_notes", "write_pack",
 ]
 
-FORMAT = "robograde-pack"
 VERSION = 1
 #: The largest pack file read, and the largest it may hold once decompressed.
 MAX_PACK_BYTES = 64 * 2**20
 MAX_JSON_BYTES = 256 * 2**20
 #: Points of a pack (as many as one comparison draws: 3 x SAMPLES) ...
 POINTS = 3 * SAMPLES
-_GZIP_MAGIC = b"\x1f\x8b"
+_GZIP_MAGIC = GZIP_MAGIC
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")  # a problem's or question's id, as spec.py reads it
-NO_KEY = "this pack holds no answer key"
 
 
 # --------------------------------------------------------------------------- encoding
@@ -366,22 +365,6 @@ def _read_bytes(path: str, limit: int) -> bytes:
     if len(raw) > limit:
         raise SpecError.at(path, (), f"the pack is more than {limit:,} bytes")
     return raw
-
-
-def is_pack(path: str | os.PathLike) -> bool:
-    """Whether ``path`` is meant as a pack: named ``*.rgpack`` (``.rgpack.gz``), gzip data, or JSON
-    whose first bytes say ``robograde-pack``."""
-    name = os.fspath(path)
-    if name.endswith((".rgpack", ".rgpack.gz")):
-        return True
-    try:  # only a regular file is looked into: a FIFO or device would block or never end
-        if not stat.S_ISREG(os.stat(name).st_mode):
-            return False
-        with open(name, "rb") as handle:
-            head = handle.read(4096)  # as far as spec.py looks for the marker (a pack given to another command)
-    except OSError:
-        return False
-    return head.startswith(_GZIP_MAGIC) or (head.lstrip().startswith(b"{") and FORMAT.encode() in head)
 
 
 def _decompress(raw: bytes, source: str) -> bytes:
