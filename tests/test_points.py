@@ -17,27 +17,34 @@ ROOT = Path(__file__).resolve().parent.parent
 CRAIG = ROOT / "problems" / "craig-6.7-planar-rr.yaml"
 
 
-def _first_occurrences(seed: int, count: int, size: int) -> list[int]:
-    """The choice written out plainly: 16-bit little-endian words of SHAKE-256(seed), modulo size,
-    each value kept the first time it appears, until ``count`` are kept."""
-    words = 2 * count
-    while True:
-        data = hashlib.shake_256(seed.to_bytes(8, "little")).digest(2 * words)
-        kept: list[int] = []
-        for k in range(0, len(data), 2):
-            v = (data[k] | data[k + 1] << 8) % size
-            if v not in kept:
-                kept.append(v)
-            if len(kept) == count:
-                return kept
-        words *= 2
+def _window_start(seed: int, count: int, size: int) -> int:
+    """The choice written out plainly: the first 8 bytes of SHAKE-256 of the seed's 8 little-endian
+    bytes, read as a little-endian number, modulo the number of windows that fit in the pool."""
+    data = hashlib.shake_256(seed.to_bytes(8, "little")).digest(8)
+    number = sum(byte << (8 * k) for k, byte in enumerate(data))
+    return number % (size - count + 1)
 
 
 @pytest.mark.parametrize("seed,count", [(0, 96), (12345, 96), (2**64 - 1, 96), (7, 1), (99, 1024)])
-def test_choice_is_the_documented_sequence_of_distinct_points(seed, count):
+def test_choice_is_the_documented_window_of_consecutive_points(seed, count):
     chosen = points.choose(seed, count)
-    assert chosen.tolist() == _first_occurrences(seed, count, points.POOL)
-    assert len(set(chosen.tolist())) == count
+    start = _window_start(seed, count, points.POOL)
+    assert list(range(points.POOL))[chosen] == list(range(start, start + count))
+
+
+def test_windows_cover_the_whole_pool():
+    starts = {points.choose(seed, 96).start for seed in range(20000)}
+    assert min(starts) == 0 and max(starts) == points.POOL - 96  # every point can be used
+    assert len(starts) == points.POOL - 96 + 1
+
+
+def test_a_sample_window_is_a_view_of_the_pool_and_its_reference_values_are_read_only(craig):
+    _, ref = craig
+    qref = ref.question("M")
+    values, R = points.sample(qref, 42, 96)
+    assert np.shares_memory(values["theta1"], points.pool(qref).table)
+    with pytest.raises(ValueError):
+        R[0, 0, 0] = 1.0
 
 
 def test_choosing_more_points_than_the_pool_holds_is_refused():
@@ -91,7 +98,7 @@ def test_the_pool_computes_each_point_once(craig):
         values, _ = points.sample(qref, seed, 96)
         before = len(calls)
         points.at(counted, values)
-        new = set(values.index.tolist()) - seen
+        new = set(range(values.index.start, values.index.stop)) - seen
         seen |= new
         assert calls[before:] == ([len(new)] if new else [])  # only the points not yet computed
     assert sum(calls) == len(seen) <= points.POOL

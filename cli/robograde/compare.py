@@ -257,6 +257,7 @@ def _compare(
         everywhere, first_k = np.arange(len(R)), np.arange(min(k, len(R)))
         all_defined = np.isfinite(A).all(axis=0)
         close_at_k = close(A[:k], R[:k], scale)
+        agree_at_k = close_at_k.all(axis=0)
     for r in range(shape[0]):
         for c in range(shape[1]):
             if isinstance(rows[r][c], Unreadable):
@@ -271,15 +272,19 @@ def _compare(
                                             message="the correct value is undefined at most sample points"))
                 continue
             undefined = () if every_point and all_defined[r, c] else usable[~np.isfinite(a[usable])]
+            read_as = (texts[r][c], str(rows[r][c])) if getattr(rows[r][c], "implicit", False) else None
             if len(undefined):  # undefined where the correct value is defined: wrong, at a named point
                 bad = int(undefined[0])
                 entries.append(EntryVerdict((r, c), "incorrect", mistakes=("undefined",), constant=bool(constant[r, c]),
                                             counterexample=_point(rows[r][c], qref, r, c, values, bad),
-                                            got=float("nan"), expected=float(b[bad])))
+                                            got=float("nan"), expected=float(b[bad]), read_as=read_as))
             else:
                 idx = first_k if every_point else usable[:k]
-                ok = close_at_k[:, r, c].copy() if every_point else close(a[idx], b[idx], scale)
-                if not ok.all():
+                if every_point and agree_at_k[r, c]:  # the common case: close at every point
+                    ok = None
+                else:
+                    ok = close_at_k[:, r, c].copy() if every_point else close(a[idx], b[idx], scale)
+                if ok is not None and not ok.all():
                     agreed = _agrees_precisely(rows[r][c], qref, r, c, values, idx[~ok], scale)
                     if agreed:
                         ok[:] = True  # double precision lost it (cancellation); 40 digits agree: on to the exact test
@@ -287,9 +292,9 @@ def _compare(
                     elif agreed is None and _lost_to_rounding(rows[r][c], qref, r, c, values, idx[~ok], scale):
                         ok[:] = True  # too large for 40 digits, and the gap is within rounding: the exact test decides
                         rounding.add((r, c))
-                if ok.all():
+                if ok is None or ok.all():
                     entry_ok[r, c] = True
-                    entries.append(EntryVerdict((r, c), "correct", constant=bool(constant[r, c])))
+                    entries.append(EntryVerdict((r, c), "correct", constant=bool(constant[r, c]), read_as=read_as))
                 else:
                     bad = int(idx[np.flatnonzero(~ok)[0]])
                     codes = entry_mistakes(a[idx], b[idx], scale, qref, r, c, values, idx)
@@ -299,12 +304,11 @@ def _compare(
                     entries.append(
                         EntryVerdict((r, c), "incorrect", mistakes=codes, detail=typed,
                                      counterexample=_point(rows[r][c], qref, r, c, values, bad),
-                                     got=float(a[bad]), expected=float(b[bad]), constant=bool(constant[r, c]))
+                                     got=float(a[bad]), expected=float(b[bad]), constant=bool(constant[r, c]),
+                                     read_as=read_as)
                     )
                     if symbolic_budget and _near_miss_with_decimals(rows[r][c], a[idx], b[idx], scale, codes):
                         entries[-1] = _decimal_diagnosis(entries[-1], rows, qref, pr, r, c)
-            if getattr(rows[r][c], "implicit", False):
-                entries[-1] = replace(entries[-1], read_as=(texts[r][c], str(rows[r][c])))
 
     # matrix-level diagnosis; a swap or transposition explains the wrong entries better than per-entry codes
     matrix_level = matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale)
@@ -495,6 +499,7 @@ def _shape_name(question: Question, shape: tuple[int, int]) -> str:
 
 
 def _evaluate_answer(rows, values, k) -> np.ndarray:
+    """The answer's entries at the ``k`` points of ``values`` (name -> float64 array): (k, rows, cols)."""
     out = np.empty((k, len(rows), len(rows[0])))
     with np.errstate(all="ignore"):
         for r, row in enumerate(rows):
@@ -502,7 +507,7 @@ def _evaluate_answer(rows, values, k) -> np.ndarray:
                 if isinstance(formula, Unreadable):
                     out[:, r, c] = np.nan
                     continue
-                out[:, r, c] = formula.evaluate(values)  # a constant's () broadcasts over the k points
+                out[:, r, c] = formula.evaluate_unbroadcast(values)  # a constant broadcasts over the k points
     return out
 
 

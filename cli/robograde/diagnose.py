@@ -54,11 +54,19 @@ def entry_mistakes(a, b, scale, qref: QuestionReference, r, c, values, idx) -> t
     terms_fn = qref.terms[r][c]
     if terms_fn is not None:
         T = at(terms_fn, values)[idx, 0, :]  # (K, n_terms)
-        d = (a - b)[:, None]
-        for code, factor in (("missing_term", -1.0), ("wrong_term_sign", -2.0), ("duplicated_term", 1.0)):
-            if np.all(close(d, factor * T, scale), axis=0).any():  # d is factor times one of the terms
+        d = (a - b)[:, None, None]
+        # d is -1 (missing), -2 (sign flipped) or +1 (duplicated) times one of the terms: all three at once
+        hit = np.all(close(d, _TERM_FACTORS[:, None] * T[:, None, :], scale), axis=0).any(axis=1)
+        for code, found in zip(_TERM_CODES, hit):
+            if found:
                 return (code,)
     return ()
+
+
+#: A wrong entry's difference from the correct value that is a multiple of one of its terms, in the
+#: order they are tried: the first that fits names the mistake.
+_TERM_CODES = ("missing_term", "wrong_term_sign", "duplicated_term")
+_TERM_FACTORS = np.array([-1.0, -2.0, 1.0])
 
 
 def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale) -> list[Mistake]:
@@ -72,10 +80,14 @@ def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values,
         out.append(Mistake("contains_velocities", MISTAKES["contains_velocities"]))
     if question.ask in ("mass_matrix", "cartesian_mass_matrix") and names_used & rates:
         out.append(Mistake("contains_rates", MISTAKES["contains_rates"]))
+    if entry_ok.all():
+        return out
     finite = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(R).all(axis=(1, 2))
     pts = np.flatnonzero(finite)[:k]
-    if entry_ok.all() or len(pts) == 0:
+    if len(pts) == 0:
         return out
+    if pts[-1] == len(pts) - 1:  # the first points, all finite (the common case): views, not copies
+        pts = slice(0, len(pts))
     Ap, Rp = A[pts], R[pts]
     if question.ask in ("mass_matrix",):
         if not np.all(close(Ap, np.swapaxes(Ap, 1, 2), scale)):
@@ -89,7 +101,7 @@ def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values,
         if not np.all(close(Rp, RT, scale)) and np.all(close(Ap, RT, scale)):
             out.append(Mistake("transposed", MISTAKES["transposed"]))
             return out
-    flat_a, flat_r = Ap.reshape(len(pts), -1), Rp.reshape(len(pts), -1)
+    flat_a, flat_r = Ap.reshape(len(Ap), -1), Rp.reshape(len(Rp), -1)
     wrong = [i for i, e in enumerate(entries) if e.verdict == "incorrect"]
     if len(wrong) >= 2:
         def matches_elsewhere(i):

@@ -1,10 +1,12 @@
 """Sample points of a comparison: one pool per question, a seeded choice from it per answer.
 
 Every question has a pool of :data:`POOL` random points, drawn once from a seed that depends
-only on the problem and the question. An answer is compared at ``count`` distinct points of
-that pool, chosen by a seed that comes from the answer itself (compare.py), so a verdict
-depends on nothing but the problem, the question and the answer, and a student cannot aim
-an answer at points that move whenever the answer changes.
+only on the problem and the question. An answer is compared at ``count`` consecutive points of
+that pool (a window), whose start is chosen by a seed that comes from the answer itself
+(compare.py), so a verdict depends on nothing but the problem, the question and the answer,
+and a student cannot aim an answer at points that move whenever the answer changes. The pool's
+points are independent draws, so the points of any window chosen without looking at their
+values are independent draws too; a window is a view of the pool, not a copy.
 
 What is computed from the points alone (the reference's values, a diagnosis' alternative
 answers and reference terms) is computed at each point of the pool once, the first time an
@@ -28,14 +30,14 @@ import numpy as np
 
 __all__ = ["POOL", "Pool", "Sample", "at", "choose", "sample"]
 
-#: Points in a question's pool (a power of two: indices come from 16-bit words without bias).
+#: Points in a question's pool.
 POOL = 1024
 
 
 class Sample(dict):
     """Values at points chosen from a :class:`Pool`: ``name -> array``, read-only.
 
-    ``pool`` is the pool and ``index`` the chosen points' positions in it."""
+    ``pool`` is the pool and ``index`` the chosen window of it (a ``slice``)."""
 
     __slots__ = ("pool", "index")
 
@@ -59,15 +61,16 @@ class Pool:
         self.size = self.table.shape[1]
         self._computed: dict[Callable, list] = {}  # fn -> [values at the pool's points, which are computed]
 
-    def of(self, fn: Callable[[dict], np.ndarray], index: np.ndarray) -> np.ndarray:
-        """``fn`` (a function of sample values) at the pool's points ``index``: each point computed once,
-        the first time some answer is compared there, and kept."""
+    def of(self, fn: Callable[[dict], np.ndarray], index: slice) -> np.ndarray:
+        """``fn`` (a function of sample values) at the pool's points in the window ``index``, read-only:
+        each point computed once, the first time some answer is compared there, and kept."""
         found = self._computed.get(fn)
         if found is None:
             found = self._computed[fn] = [None, np.zeros(self.size, dtype=bool)]
         kept, done = found
-        missing = index[~done[index]]
-        if len(missing):
+        window = done[index]
+        if not window.all():
+            missing = np.flatnonzero(~window) + index.start
             out = np.asarray(fn(dict(zip(self.names, self.table[:, missing]))))
             if kept is None:
                 kept = found[0] = np.empty((self.size, *out.shape[1:]), dtype=out.dtype)
@@ -75,31 +78,26 @@ class Pool:
                 return np.asarray(fn(dict(zip(self.names, self.table[:, index]))))
             kept[missing] = out
             done[missing] = True
-        return kept[index]
+        view = kept[index]
+        view.flags.writeable = False  # the pool's own values, shared by every answer
+        return view
 
-    def choose(self, index: np.ndarray) -> Sample:
+    def choose(self, index: slice) -> Sample:
         out = Sample()
-        values = self.table[:, index]
-        values.flags.writeable = False  # the answer is evaluated at exactly the points the pool's values are for
+        values = self.table[:, index]  # a view of the read-only table: read-only too
         dict.update(out, zip(self.names, values))
         out.pool, out.index = self, index
         return out
 
 
-def choose(seed: int, count: int, size: int = POOL) -> np.ndarray:
-    """``count`` distinct positions in ``range(size)`` (``size`` a power of two up to 65536), in the
-    order SHAKE-256 of the seed gives them: the same on every machine."""
-    if not 0 < count <= size or size & (size - 1) or size > 65536:
+def choose(seed: int, count: int, size: int = POOL) -> slice:
+    """A window of ``count`` consecutive positions in ``range(size)``, starting where SHAKE-256 of
+    the seed says (its first 8 bytes, little-endian, modulo the ``size - count + 1`` starts): the
+    same on every machine."""
+    if not 0 < count <= size:
         raise ValueError(f"cannot choose {count} distinct points of {size}")
-    stream = hashlib.shake_256(seed.to_bytes(8, "little"))
-    words = 2 * count
-    while True:
-        picked = np.frombuffer(stream.digest(2 * words), dtype="<u2") % size
-        _, first = np.unique(picked, return_index=True)  # each position's first occurrence ...
-        if len(first) >= count:
-            first.sort()  # ... in the order drawn
-            return picked[first[:count]].astype(np.intp)
-        words *= 2
+    start = int.from_bytes(hashlib.shake_256(seed.to_bytes(8, "little")).digest(8), "little") % (size - count + 1)
+    return slice(start, start + count)
 
 
 def pool(qref) -> Pool:

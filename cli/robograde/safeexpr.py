@@ -463,6 +463,24 @@ class Formula:
         shape = shapes.pop() if len(shapes) == 1 else np.broadcast_shapes(*shapes)
         return value if value.shape == shape else np.broadcast_to(value, shape).copy()
 
+    def evaluate_unbroadcast(self, values: Mapping[str, np.ndarray]) -> np.ndarray | float:
+        """As :meth:`evaluate`, for a caller that evaluates many formulas at the same points under
+        its own ``np.errstate(all="ignore")``: ``values`` are float64 arrays already, and the result
+        is not broadcast to their shape (a formula that uses none of them gives its constant; the
+        caller assigns it into an array of that shape). A missing name raises FormulaError."""
+        template, slots, steps, result = self._program
+        regs = list(template)
+        try:
+            for name, reg in slots:
+                regs[reg] = values[name]
+        except KeyError:
+            missing = next(n for n, _ in slots if n not in values)
+            raise FormulaError(f"no value given for {missing!r}; the formula uses "
+                               f"{', '.join(sorted(self.names))}") from None
+        for func, a, b, out in steps:
+            regs[out] = func(regs[a]) if b < 0 else func(regs[a], regs[b])
+        return regs[result]
+
     def substitute(self, mapping: Mapping[str, Formula]) -> Formula:
         """Return the formula with each name in mapping replaced by its formula."""
         code: list = []
