@@ -446,15 +446,20 @@ def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, f
 @cli.command("merge")
 @click.argument("outs", nargs=-1, required=True, type=click.Path(exists=True, file_okay=False))
 @click.option("--out", "-o", "into", required=True, type=click.Path(file_okay=False), help="Folder for the combined outputs.")
+@click.option("--jobs", "-j", type=click.IntRange(1), default=None, help="Worker processes [default: all cores].")
 @click.option("--junit", type=click.Path(dir_okay=False), help="Also write JUnit XML here.")
 @click.option("--fail-under", "fail_under", metavar="SCORE", help="Exit 1 if a student's total is below SCORE.")
 @reports_errors
-def merge_command(outs, into, junit, fail_under):
-    """Combine the output folders of sharded `grade` runs (OUTS) into one."""
+def merge_command(outs, into, jobs, junit, fail_under):
+    """Combine the output folders of sharded `grade` runs (OUTS) into one.
+
+    The records are read back and the reports rendered by --jobs processes (1: in this
+    process); the outputs are the same bytes whatever --jobs.
+    """
     from .gradebook import accounting_lines, merge_outputs, plural
 
     threshold = _fail_under(fail_under)
-    records, layout, notes = merge_outputs(outs, into, junit=junit)
+    records, layout, notes = merge_outputs(outs, into, junit=junit, jobs=jobs)
     for line in notes + accounting_lines(into):
         click.echo(line, err=True)
     click.echo(f"merged {plural(len(records), 'student')} from {plural(len(outs), 'folder')} into {into}")

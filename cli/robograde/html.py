@@ -297,21 +297,32 @@ def _label_html(label: str) -> str:
     return f'<span class="label">{html_text(label)}</span>'
 
 
-def matrix_html(qid: str, matrix: sp.MatrixBase) -> str:
+def matrix_html(qid: str, matrix: sp.MatrixBase, *, symmetric: bool = False) -> str:
     """A whole answer (display form): a bracketed matrix when it fits the page, else entry by entry
-    (``M[1,1] = ...``), each entry in a block of its own."""
+    (``M[1,1] = ...``), each entry in a block of its own.
+
+    ``symmetric`` (a square matrix with M[i,j] = M[j,i], such as a mass matrix): entry by entry, only
+    the upper triangle is shown, each off-diagonal entry once and named for both places
+    (``M[1,2] = M[2,1] = ...``), as the text and LaTeX keys write it."""
     rows, cols = matrix.shape
+    symmetric = symmetric and rows == cols
     width = max(sum(_plain_length(matrix[r, c]) + 3 for c in range(cols)) for r in range(rows))
     if (rows, cols) == (1, 1):
         return f'<div class="expr">{expression_html(matrix[0, 0])}</div>'
     if width <= MATRIX_CHARS and all(_plain_length(e) <= ENTRY_CHARS for e in matrix):
         return f'<div class="expr">{_math(math_fragment(sp.Matrix(matrix)))}</div>'
     blocks = []
+    equals = " <math><mo>=</mo></math> "
     for r in range(rows):
         for c in range(cols):
-            label = entry_label(qid, (r, c), (rows, cols))
-            blocks.append(f'<div class="expr entry">{_label_html(label)} <math><mo>=</mo></math> '
-                          f"{expression_html(matrix[r, c], KEY_CHARS - len(label) - 3)}</div>")
+            if symmetric and c < r:
+                continue  # shown as M[c,r] = M[r,c]
+            labels = [entry_label(qid, (r, c), (rows, cols))]
+            if symmetric and c != r:
+                labels.append(entry_label(qid, (c, r), (rows, cols)))
+            used = sum(len(label) + 3 for label in labels)
+            blocks.append(f'<div class="expr entry">{equals.join(_label_html(label) for label in labels)}{equals}'
+                          f"{expression_html(matrix[r, c], KEY_CHARS - used)}</div>")
     return '<div class="entries-list">' + "\n".join(blocks) + "</div>"
 
 
@@ -550,7 +561,10 @@ def problem_section(data: Mapping, rendered: Mapping | None, *, level: int = 2) 
 
 
 def solution_page(solution) -> str:
-    """``robograde solve --format html``: the answer key, each answer rendered."""
+    """``robograde solve --format html``: the answer key, each answer rendered (a symmetric matrix,
+    ``SYMMETRIC_ASKS``, shown entry by entry from its upper triangle: ``M[1,2] = M[2,1] = ...``)."""
+    from .engine.answers import SYMMETRIC_ASKS
+
     problem = solution.problem
     title = problem.title or problem.id
     body = [f"<h1>{html_text(title)}</h1>", f'<p class="note">answer key of <code>{html_text(problem.id)}</code></p>']
@@ -565,7 +579,7 @@ def solution_page(solution) -> str:
         pts = f"{q.points:g} point{'s' if q.points != 1 else ''}"
         body.append(f'<section class="question"><h2><span class="score">{html_text(pts)}</span>{html_text(qid)}: '
                     f"{html_text(describe(q))}</h2>")
-        body.append(matrix_html(qid, matrix) + "</section>")
+        body.append(matrix_html(qid, matrix, symmetric=q.ask in SYMMETRIC_ASKS) + "</section>")
     return page(f"{title}: answer key", "\n".join(body))
 
 
