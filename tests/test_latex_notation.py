@@ -3,7 +3,8 @@ r"""LaTeX notation that a student meets beyond the basics (cli/robograde/texinpu
 - spacing: TeX ignores plain spaces in math mode, so they never change the reading
   (``\sin\theta_1 \theta_2`` prints, and is read, exactly as ``\sin\theta_1\theta_2``);
   a gap TeX prints (``\,``) does end a function's bare argument;
-- derivatives (``\frac{d}{d\theta_1}``) are not evaluated, and say so;
+- derivatives (``\frac{d}{d\theta_1}``) are not evaluated, and say so (a time derivative of one
+  symbol, ``\frac{d\theta_1}{dt}``, is that symbol's rate: tests/test_latex_degrees_rates.py);
 - powers of ten are ``1.5 \times 10^{3}``; the computer notation ``1.5e3`` is explained;
 - ``e^{x}`` is the exponential unless the problem has a symbol e; a bare e, and E, are not
   Euler's number.
@@ -160,10 +161,10 @@ NOT_EVALUATED = ("is a derivative: integrals, sums, limits and derivatives are n
 @pytest.mark.parametrize("text, shown, column", [
     (r"\frac{d}{d\theta_1}", r"\frac{d}{d\theta_1}", 1),
     (r"\frac{d}{dt}\left(m_1 l_1^2 \dot\theta_1\right)", r"\frac{d}{dt}", 1),
-    (r"m_1 + \dfrac{d^2}{dt^2}\theta_1", r"\dfrac{d^2}{dt^2}", 7),
-    (r"\frac{d\theta_1}{dt}", r"\frac{d\theta_1}{dt}", 1),
-    (r"\frac{\mathrm{d}}{\mathrm{d}t} l_1", r"\frac{\mathrm{d}}{\mathrm{d}t}", 1),
-    (r"\tfrac{d}{d t}(l_1)", r"\tfrac{d}{dt}", 1),
+    (r"m_1 + \dfrac{d^2}{dt^2}(l_1 \theta_1)", r"\dfrac{d^2}{dt^2}", 7),
+    (r"\frac{d\theta_1}{d\theta_2}", r"\frac{d\theta_1}{d\theta_2}", 1),
+    (r"\frac{\mathrm{d}}{\mathrm{d}t} \cos\theta_1", r"\frac{\mathrm{d}}{\mathrm{d}t}", 1),
+    (r"\tfrac{d}{d t}(l_1 + l_2)", r"\tfrac{d}{dt}", 1),
 ])
 def test_a_derivative_operator_is_refused_as_not_evaluated_at_its_column(text, shown, column):
     err = refused(text)
@@ -172,7 +173,7 @@ def test_a_derivative_operator_is_refused_as_not_evaluated_at_its_column(text, s
 
 def test_a_derivative_in_a_matrix_names_its_entry():
     with pytest.raises(FormulaError) as err:
-        read_latex_answer(r"\begin{bmatrix} m_1 & \frac{d}{dt} \end{bmatrix}", resolver(), set())
+        read_latex_answer(r"\begin{bmatrix} m_1 & \frac{d}{dt}(m_1 l_1) \end{bmatrix}", resolver(), set())
     assert err.value.message == rf"row 1, entry 2: '\frac{{d}}{{dt}}' {NOT_EVALUATED}"
     assert err.value.column == 23
 

@@ -25,24 +25,37 @@ Rules, in short (docs/submission-format.md, "LaTeX answers", has the table):
   ``m_2`` -> ``m2``, ``I_{zz,2}`` -> ``Izz2``, ``\\theta_{1}`` -> ``theta1``; TeX's
   one-token subscripts are kept honest: ``c_12`` (TeX prints c₁2) is refused;
 - ``\\dot``/``\\ddot`` make the rate names: ``\\dot\\theta_1``, ``\\dot{\\theta}_1``,
-  ``\\dot{\\theta_1}`` -> ``theta1_dot``;
+  ``\\dot{\\theta_1}`` -> ``theta1_dot``; so do time derivatives of one symbol, read as the same
+  name: ``\\frac{d\\theta_1}{dt}``, ``d\\theta_1/dt``, ``\\frac{d}{dt}\\theta_1`` -> ``theta1_dot``,
+  ``\\frac{d^2\\theta_1}{dt^2}`` -> ``theta1_ddot`` (also with ``\\mathrm{d}``, ``dq_1``, ``\\theta_1(t)``);
+  a d with a subscript (``d_2``) is a symbol, never a differential; where the problem has a
+  symbol d (or D), every such derivative is refused as ambiguous (write ``\\dot\\theta_1``), and so
+  is ``\\frac{d}{dt}`` before a product or a power (``\\frac{d}{dt}\\theta_1 l_1``); the derivative
+  of anything but one symbol is not evaluated;
 - a function's argument is ``(...)``, ``\\left(...\\right)``, ``{...}`` or exactly one
   atom (a symbol with its subscript and dots, or a number); an atom followed by
   another operand is ambiguous and refused (``\\sin\\theta_1\\theta_2``), as is a
   number argument followed by an operand (``\\sin 2\\theta``) and a power right after
   a bare argument (``\\sin\\theta^2``); another function ends the argument
-  (``\\cos\\theta_1\\cos\\theta_2``), and so do a rate after a symbol (a rate is never part
-  of an angle: ``\\sin\\theta_2\\dot\\theta_1^2``) and a gap TeX prints (``\\sin\\theta_1\\,\\theta_2``);
+  (``\\cos\\theta_1\\cos\\theta_2``), and so do a rate after a symbol (a rate, dotted or a time
+  derivative, is never part of an angle: ``\\sin\\theta_2\\dot\\theta_1^2``,
+  ``\\sin\\theta_2\\frac{d\\theta_1}{dt}``) and a gap TeX prints (``\\sin\\theta_1\\,\\theta_2``);
   ``\\sin^2\\theta`` is (sin θ)²;
+- a degree sign (``^\\circ``, ``^{\\circ}``, ``\\degree``, ``°``) belongs to the number before it, also as a
+  bare argument: ``\\sin 30^\\circ`` is ``sin(30deg)``; an operand after it is ambiguous as after any
+  number argument (``\\sin 30^\\circ \\theta_1``), and a degree sign after a symbol is refused
+  (``\\sin 2\\theta^\\circ``: degrees follow a number);
 - plain spaces, which TeX ignores in math mode, do not decide where an argument ends
   (``\\sin\\theta_1 \\theta_2`` is refused exactly as ``\\sin\\theta_1\\theta_2``), and
   messages quote the formula without them; only inside a run of letters and digits do
   they still count, as in the plain syntax (``gl_1`` is one name, ``g l_1`` a product);
 - ``e^{x}`` is ``exp(x)`` unless the problem has a symbol ``e``; a bare ``e`` and ``E`` are
   not Euler's number;
-- where names cannot be resolved, three spellings get their own explanation instead:
-  a derivative ``\\frac{d}{d\\theta_1}`` (not evaluated), the computer notation ``1.5e3``
-  (write ``1.5 \\times 10^{3}``) and a bare ``e`` (write ``\\exp(x)`` or ``e^{x}``);
+- where names cannot be resolved, five spellings get their own explanation instead:
+  a derivative ``\\frac{d}{d\\theta_1}`` (not evaluated), a time derivative read as a rate
+  the problem does not have (``\\frac{dl_1}{dt}``: the message lists its rates), a ``dt`` under
+  what is no differential (``d_1\\theta_2/dt``), the computer notation ``1.5e3`` (write
+  ``1.5 \\times 10^{3}``) and a bare ``e`` (write ``\\exp(x)`` or ``e^{x}``);
 - juxtaposed operands are products, read by safeexpr's implicit-product rules.
 """
 
@@ -134,13 +147,14 @@ _TOKEN_RE = re.compile(
     r"|(?P<num>[0-9]+(?:\.[0-9]*)?|\.[0-9]+)"
     r"|(?P<name>[^\W\d_](?:[^\W_]|[\u0300-\u036f])*)"
     r"|(?P<op>[-+*/^_{}()\[\],'&$=<>|!.:;\"@#%?`])"
+    r"|(?P<deg>\u00b0)"
     r"|(?P<bad>.)",
     re.DOTALL,
 )
 
 
 class _Tok(NamedTuple):
-    kind: str  # cmd (text without the backslash), sym, rows, num, name, op, bad, end
+    kind: str  # cmd (text without the backslash), sym, rows, num, name, op, deg (the sign °), bad, end
     text: str
     col: int  # 1-based column of its first character
     end: int  # offset just after it
@@ -161,6 +175,35 @@ def _tight(text: str) -> str:
     command name before a letter, as in \\dot x; a control space stays), so that a formula is
     quoted alike however it was spaced."""
     return _PLAIN_SPACE.sub(lambda m: m.group(1) + " " if m.group(1) else m.group(2) or "", text)
+
+
+def _glue(first: str, second: str) -> str:
+    """Two pieces of LaTeX quoted one after the other, with a space where a command name or a
+    one-character subscript would otherwise take in what follows (30^\\circ and l_1: 30^\\circ l_1,
+    not 30^\\circl_1; \\theta_1 and 30: \\theta_1 30, not \\theta_130)."""
+    if (re.search(r"\\[A-Za-z]+$", first) and second[:1].isalpha()) or (
+            re.search(r"_[^{}\s]$", first) and second[:1].isalnum()):
+        return f"{first} {second}"
+    return first + second
+
+
+_DOTS = re.compile(r"\\(d?dot)(?![A-Za-z])\s*")
+
+
+def _dotted(dots: int, variable: str) -> str:
+    """LaTeX for a symbol (as written, without its dots) with that many dots: \\dot\\theta_1, \\ddot q_1."""
+    if not dots:
+        return variable
+    return "\\" + ("dot", "ddot")[dots - 1] + ("" if variable[:1] in "\\{" else " ") + variable
+
+
+def _undotted(variable: str) -> tuple[str, int]:
+    """A symbol as written without the dots in front of it, and how many there were."""
+    dots = 0
+    while m := _DOTS.match(variable):
+        dots += 1 if m.group(1) == "dot" else 2
+        variable = variable[m.end():]
+    return variable, dots
 
 
 def _fail(message: str, col: int | None) -> FormulaError:
@@ -270,6 +313,11 @@ class _Translator:
         #: (first column, last column, message): what to say instead when the names of that
         #: stretch of text cannot be resolved (a derivative, 1.5e3, a bare e)
         self.hints: list[tuple[int, int, str]] = []
+        #: (column, as written, as \\dot): the time derivatives read as rates, explained where that
+        #: rate is not a symbol of the problem
+        self.derivatives: list[tuple[int, str, str]] = []
+        #: the problem's symbol d (or D, which a d is read as): d\theta_1/dt may be a product with it
+        self.d_symbol = "d" if "d" in letters else "D" if "D" in letters else None
         last = tokens[stop]  # the end, or the '&' or row break after a cell of a matrix
         self.end = last if last.kind == "end" else _Tok("end", "", last.col, last.col - 1, last.space)
 
@@ -330,6 +378,11 @@ class _Translator:
                 raise _fail("a number has no subscript", self.tok(k + 1).col)
             self.e_notation(k)
             return k + 1
+        if kind == "name" and (text == "d" or self.d_word(k)):
+            after = self.derivative(k, False, t.col)  # d\theta_1/dt
+            if after is not None:
+                return after
+            self.differential_hint(k)
         if kind == "name" and text == "e" and not _is(self.tok(k + 1), "op", "_"):
             self.operand_start()
             after = self.exponential(k + 1, t.col) if self.euler and _is(self.tok(k + 1), "op", "^") else None
@@ -355,6 +408,8 @@ class _Translator:
             if text in ("\\(", "\\)", "\\[", "\\]"):
                 raise _fail(f"{text} may only wrap the whole entry", t.col)
             raise _fail(f"unexpected {text!r} in a LaTeX formula", t.col)
+        if kind == "deg":
+            return self.degrees(t, k + 1)
         if kind == "rows":
             raise _fail("'\\\\' ends a row of a matrix: write the matrix as the whole answer, one string: "
                         "\\begin{bmatrix} a & b \\\\ c & d \\end{bmatrix}", t.col)
@@ -372,6 +427,8 @@ class _Translator:
         if text in "*/":
             if self.out and self.out[-1].text in ("*", "/") and self.out[-1].kind == "op":
                 raise _fail(f"unexpected '{text}' after '{self.out[-1].text}'; write powers with ^ in LaTeX", col)
+            if text == "/":
+                self.dt_hint(k + 1)  # d_1\theta_2/dt
             self.emit(text, "op", col)
             self.operator(False)
             return k + 1
@@ -425,6 +482,9 @@ class _Translator:
             j = k + 1
             if not _is(self.tok(j), "op", "{"):
                 raise _fail(f"\\{name} needs its numerator and denominator in braces, as in \\{name}{{a}}{{b}}", col)
+            after = self.derivative(j, True, col)  # \frac{d\theta_1}{dt}, \frac{d}{dt}\theta_1
+            if after is not None:
+                return after
             self.operand_start()
             self.emit("(", "(", col)
             self.emit("(", "(", col)
@@ -444,6 +504,9 @@ class _Translator:
             raise _fail(f"\\{name} must be followed by {'an opening' if name == 'left' else 'a closing' if name == 'right' else 'a'} "
                         f"bracket ( [ \\{{ or ) ] \\}}, found {_shown(delim)}", delim.col)
         if name in _TEXT_CMDS:
+            after = self.derivative(k, False, col) if self.lone_d(k) is not None else None
+            if after is not None:  # \mathrm{d}\theta_1/\mathrm{d}t
+                return after
             word, j = self.word(k + 1, name, col)
             if word in _FUNC_WORDS or word in ("log", "lg"):
                 if word in ("log", "lg"):
@@ -509,6 +572,8 @@ class _Translator:
             self.emit("/", "op", nxt.col)
             self.emit("(", "(", nxt.col)
             derivative = self.differential(ctx.prev, False) and self.differential(k + 1, True)
+            if not derivative:
+                self.dt_hint(k + 1)  # \frac{d_1\theta_2}{dt}
             self.push("frac2", nxt.col, "}", prev=(self.t[ctx.prev - 2].col, derivative))
             return k + 1
         self.emit(")", ")", col)
@@ -574,12 +639,34 @@ class _Translator:
         raise _fail(f"put the exponent in braces, as in x^{{...}}; found {_shown(n)}", n.col)
 
     def degrees(self, t: _Tok, k: int) -> int:
+        """A degree sign (t) after a number: 30^\\circ is the plain 30deg; tokens[k] follows the sign."""
         last = self.out[-1] if self.out else None
         if last is None or last.kind != "x" or not (last.text[0].isdigit() or last.text[0] == "."):
             raise _fail("degrees follow a number, as in 30^\\circ", t.col)
+        if last.text.endswith("deg"):
+            raise _fail("one degree sign is enough, as in 30^\\circ", t.col)
+        if self.tok(k).kind == "num" and _is(self.tok(k + 1), "op", "'"):
+            raise _fail("minutes of arc (') are not read: write the angle in degrees with a decimal point, as in "
+                        "30.5^\\circ", self.tok(k + 1).col)
         self.out[-1] = last._replace(text=last.text + "deg")
         self.sup_end = len(self.out)
         return k
+
+    def degree_sign(self, k: int) -> int | None:
+        """Where a degree sign starting at tokens[k] ends: ^\\circ, ^{\\circ}, \\degree or \u00b0, also
+        after an empty {} (30{}^\\circ); None if there is none."""
+        if _is(self.tok(k), "op", "{") and _is(self.tok(k + 1), "op", "}"):
+            k += 2
+        t = self.tok(k)
+        if t.kind == "deg" or _is(t, "cmd", "degree"):
+            return k + 1
+        if not _is(t, "op", "^"):
+            return None
+        if _is(self.tok(k + 1), "cmd", "circ"):
+            return k + 2
+        if _is(self.tok(k + 1), "op", "{") and _is(self.tok(k + 2), "cmd", "circ") and _is(self.tok(k + 3), "op", "}"):
+            return k + 4
+        return None
 
     def sqrt(self, k: int, col: int) -> int:
         index = None
@@ -634,9 +721,9 @@ class _Translator:
         else:
             return
         written = _tight(self.src[t.col - 1:last.end])
-        self.hints.append((t.col, last.end, f"'{written}' is computer notation for a power of ten, which TeX prints as "
-                                            f"a product with the letter {n.text[0]}: write {t.text} \\times "
-                                            f"10^{{{sign}{power}}}"))
+        self.hints.append((t.col, last.end, (f"'{written}' is computer notation for a power of ten, which TeX prints "
+                                             f"as a product with the letter {n.text[0]}: write {t.text} \\times "
+                                             f"10^{{{sign}{power}}}")))
 
     def differential(self, k: int, variable: bool) -> bool:
         """Whether tokens[k] starts a differential: d (or \\mathrm{d}) followed, when ``variable``, by
@@ -656,6 +743,211 @@ class _Translator:
             return False  # d_1: a symbol
         return not variable or n.kind == "name" or (n.kind == "cmd" and (n.text in _GREEK or n.text in ("dot", "ddot")
                                                                           or n.text in _TEXT_CMDS))
+
+    # - time derivatives: d\theta_1/dt, \frac{d\theta_1}{dt}, \frac{d}{dt}\theta_1 -
+
+    def lone_d(self, k: int) -> int | None:
+        """Where a differential's d at tokens[k] ends (d or \\mathrm{d}; not d_1, which is a symbol)."""
+        t = self.tok(k)
+        if _is(t, "name", "d"):
+            j = k + 1
+        elif (t.kind == "cmd" and t.text in _TEXT_CMDS and _is(self.tok(k + 1), "op", "{")
+              and _is(self.tok(k + 2), "name", "d") and _is(self.tok(k + 3), "op", "}")):
+            j = k + 4
+        else:
+            return None
+        return None if _is(self.tok(j), "op", "_") else j
+
+    def order(self, j: int) -> tuple[int, int] | None:
+        """The order written at tokens[j], after a d or a dt: 1 without '^', n for ^n or ^{n};
+        returns (order, after), None for another exponent."""
+        if not _is(self.tok(j), "op", "^"):
+            return 1, j
+        n = self.tok(j + 1)
+        if n.kind == "num" and n.text.isdigit() and len(n.text) == 1:
+            return int(n.text), j + 2
+        n = self.tok(j + 2)
+        if _is(self.tok(j + 1), "op", "{") and n.kind == "num" and n.text.isdigit() and _is(self.tok(j + 3), "op", "}"):
+            return int(n.text), j + 4
+        return None
+
+    def time_differential(self, k: int) -> tuple[int, int] | None:
+        """dt, d t or \\mathrm{d}t at tokens[k], with its order (dt^2): (order, after), or None."""
+        if _is(self.tok(k), "name", "dt"):
+            j = k + 1
+        else:
+            j = self.lone_d(k)
+            if j is None or not _is(self.tok(j), "name", "t"):
+                return None
+            j += 1
+        if _is(self.tok(j), "op", "_"):
+            return None
+        return self.order(j)
+
+    def differential_hint(self, k: int) -> None:
+        """Note a differential d\\theta_1 (tokens[k] is its d) that no dt divides, explained where
+        that d cannot be resolved: it is no rate."""
+        word = self.d_word(k)
+        var = k if word else self.lone_d(k)
+        if var is None or not (word or self.starts_symbol(var)):
+            return
+        end = self.skip_variable(var, word)
+        written = self.source(k, end)
+        symbol, dots = _undotted(written[1:] if word else self.source(var, end))
+        if dots < 2:
+            self.hints.append((self.tok(k).col, self.tok(k).col, (
+                f"'{written}' is a differential, not a rate: write {_dotted(dots + 1, symbol)} for the "
+                f"{('rate', 'acceleration')[dots]} (or {written}/dt)")))
+
+    def dt_hint(self, k: int) -> None:
+        """Note a dt at tokens[k] that divides what is not the differential of one symbol (d_1\\theta_2/dt:
+        d_1 is a symbol), explained where that dt cannot be resolved."""
+        dt = self.time_differential(k)
+        if dt is not None:
+            written = self.source(k, dt[1])
+            self.hints.append((self.tok(k).col, self.tok(dt[1] - 1).col, (
+                f"'{written}' is a time differential, not a symbol of this problem: a time derivative is read only "
+                "as the rate of one symbol, as in \\frac{d\\theta_1}{dt} or \\dot\\theta_1 (a d with a subscript, "
+                "like d_1, is a symbol, never a differential); the derivative of anything else is not evaluated, "
+                "write it worked out")))
+
+    def d_word(self, k: int) -> bool:
+        """Whether tokens[k] is a differential written as one word, d and one letter: dx, dq (of dq_1)."""
+        t = self.tok(k)
+        return t.kind == "name" and len(t.text) == 2 and t.text[0] == "d" and t.text[1].isalpha() and t.text != "dt"
+
+    def starts_symbol(self, k: int) -> bool:
+        t = self.tok(k)
+        return t.kind == "name" or (t.kind == "cmd" and (t.text in _GREEK or t.text in ("dot", "ddot") or (
+            t.text in _TEXT_CMDS and not self.is_function(k))))
+
+    def variable(self, k: int, more: int, word: bool) -> int:
+        """Emits the symbol at tokens[k] with ``more`` dots than are written (d\\theta_1 over dt is
+        theta1_dot); with ``word``, tokens[k] is one word: the d and the symbol's letter (dq_1).
+        Returns where the symbol ends; a (t) after it (the symbol as a function of time) is read over."""
+        t = self.tok(k)
+        if word:
+            sub, j = self.subscript(k + 1)
+            if sub is not None and _is(self.tok(j), "op", "_"):
+                raise _fail("a symbol has one subscript: write all of it in braces, as in I_{zz2}", self.tok(j).col)
+            self.emit(t.text[1:] + (sub or "") + ("", "_dot", "_ddot")[more], "x", t.col)
+        else:
+            j = self.atom(k, more)
+        return j + 3 if self.of_time(j) else j
+
+    def of_time(self, j: int) -> bool:
+        return _is(self.tok(j), "op", "(") and _is(self.tok(j + 1), "name", "t") and _is(self.tok(j + 2), "op", ")")
+
+    def skip_variable(self, k: int, word: bool) -> int:
+        """Where the symbol at tokens[k] ends (with its (t), if any), reading nothing."""
+        mark = len(self.out)
+        j = self.variable(k, 0, word)
+        del self.out[mark:]
+        return j
+
+    def derivative_shape(self, k: int, frac: bool) -> tuple[int, int | None, bool, int, int] | None:
+        """The time derivative starting at tokens[k] (the d; with ``frac``, the '{' of a \\frac's
+        numerator): d\\theta_1/dt, d^2\\theta_1/dt^2, d/dt, \\frac{d\\theta_1}{dt}, \\frac{d}{dt}. Returns
+        (the order of the d, where its symbol starts or None for the operator d/dt alone, whether the
+        d and the symbol's letter are one word, the order of the dt, where it ends); None if it is
+        none of these (nothing is read)."""
+        j = k + 1 if frac else k
+        word = self.d_word(j)
+        if word:
+            order, var = (1, j + 1), j
+        else:
+            after = self.lone_d(j)
+            order = self.order(after) if after is not None else None
+            if order is None:
+                return None
+            var = order[1] if self.starts_symbol(order[1]) else None
+        j = self.skip_variable(var, word) if var is not None else order[1]
+        if frac:
+            if not (_is(self.tok(j), "op", "}") and _is(self.tok(j + 1), "op", "{")):
+                return None
+        elif not _is(self.tok(j), "op", "/"):
+            return None
+        dt = self.time_differential(j + 1 + frac)
+        if dt is None or (frac and not _is(self.tok(dt[1]), "op", "}")):
+            return None
+        return order[0], var, word, dt[0], dt[1] + frac
+
+    def derivative(self, k: int, frac: bool, col: int) -> int | None:
+        """A time derivative starting at tokens[k] (see derivative_shape), read as the rate of its
+        symbol: \\frac{d\\theta_1}{dt}, d\\theta_1/dt and \\frac{d}{dt}\\theta_1 are theta1_dot, as
+        \\dot\\theta_1 is, and with d^2 and dt^2 theta1_ddot. Returns where it ends; None (nothing
+        read) if there is none. ``col`` is the column where it starts (of the \\frac or the d)."""
+        shape = self.derivative_shape(k, frac)
+        if shape is None:
+            return None
+        order, var, word, dt_order, j = shape
+        operator = self.source(k - frac, j)  # as written: \frac{d}{dt}, d\theta_1/dt, ...
+        bare = applied = var is None  # the operator d/dt alone: what it differentiates follows it
+        if applied:
+            var, j, bare = self.operand_of(j, operator, col)
+        written = self.source(k - frac, j)
+        shown = written if len(written) <= 40 else written[:37] + "..."
+        end = self.skip_variable(var, word)
+        symbol, dots = _undotted(self.source(var, end - 3 if self.of_time(end - 3) else end)[1 if word else 0:])
+        if order != dt_order:
+            raise _fail(f"the orders of d and dt differ in '{shown}': write {_dotted(1, symbol)} for the rate or "
+                        f"{_dotted(2, symbol)} for the second derivative", col)
+        if order + dots > 2:
+            raise _fail(f"'{shown}' is a derivative of order {order + dots}: only rates ({_dotted(1, symbol)}) and "
+                        f"accelerations ({_dotted(2, symbol)}) are read", col)
+        rate = _dotted(order + dots, symbol)
+        if self.d_symbol:
+            raise _fail(f"'{shown}' is ambiguous, as this problem has a symbol {self.d_symbol} (a derivative or a "
+                        f"product?): write {rate} for the time derivative, or \\cdot after d for the product", col)
+        if (applied or not frac) and self.out and self.out[-1].kind == "op" and self.out[-1].text == "/":
+            raise _fail(f"'{shown}' after '/' is ambiguous: write {rate}, or put the derivative in parentheses", col)
+        if bare:
+            self.after_operand(j, operator, _dotted(dots, symbol), rate)
+        self.operand_start()
+        first = len(self.out)
+        self.variable(var, order, word)
+        self.out[first] = self.out[first]._replace(col=col)  # an unknown name is reported at the derivative
+        self.derivatives.append((col, shown, rate))
+        return j
+
+    def operand_of(self, j: int, operator: str, col: int) -> tuple[int, int, bool]:
+        """What the operator d/dt before tokens[j] differentiates: one symbol, bare or in (...),
+        {...} or \\left(...\\right). Returns (where the symbol starts, where the operand ends, whether
+        it is bare); refuses anything else (the derivative of an expression is not evaluated)."""
+        t = self.tok(j)
+        close, start = None, j
+        if _is(t, "op", "(", "{"):
+            close, start = ("op", ")" if t.text == "(" else "}"), j + 1
+        elif _is(t, "cmd", "left") and _is(self.tok(j + 1), "op", "("):
+            close, start = ("cmd", "right"), j + 2
+        unevaluated = _fail(f"'{operator}' is a derivative: {_HINTS['partial']}", col)
+        if not self.starts_symbol(start):
+            if close is None and not self.starts_operand(t):
+                raise _fail(f"'{operator}' needs what it differentiates after it, as in {operator}\\theta_1 "
+                            "(or write \\dot\\theta_1)", t.col)
+            raise unevaluated
+        k = self.skip_variable(start, False)
+        if close is None:
+            return start, k, True
+        if not _is(self.tok(k), *close):
+            raise unevaluated
+        if close[0] == "cmd":
+            if not _is(self.tok(k + 1), "op", ")"):
+                raise unevaluated
+            k += 1
+        return start, k + 1, False
+
+    def after_operand(self, j: int, operator: str, variable: str, rate: str) -> None:
+        """After d/dt and a bare symbol (tokens[j] follows it), an operator must come: d/dt of a
+        product or a power is ambiguous (which part is differentiated?) and not evaluated."""
+        t = self.tok(j)
+        if _is(t, "op", "^"):
+            raise _fail(f"'{_glue(operator, variable)}^...' is ambiguous: write {rate}^2 for the square of the rate; "
+                        "the derivative of a power is not evaluated, write it worked out", t.col)
+        if self.starts_operand(t) or self.is_function(j):
+            raise _fail(f"is {operator} applied to {variable} alone, or to the product after it? Write {rate} for the "
+                        f"rate of {variable} alone; the derivative of a product is not evaluated, write it worked out",
+                        t.col)
 
     # - functions and atoms -
 
@@ -693,27 +985,44 @@ class _Translator:
                         if t.kind != "end" else f"{tex} needs an argument", t.col)
         self.emit(name, "f", col)
         self.emit("(", "(", t.col)
+        degrees = False
         if number:
             self.emit(t.text, "x", t.col)
             j = k + 1
+            after = self.degree_sign(j)
+            if after is not None:  # the degree sign is part of the number: \sin 30^\circ is sin(30deg)
+                j, degrees = self.degrees(self.tok(after - 1), after), True
         else:
             j = self.atom(k)
+            if self.degree_sign(j) is not None:
+                arg = self.source(k, j)
+                raise _fail(f"degrees follow a number, as in {tex} 30^\\circ; {arg} is a symbol, not a number of "
+                            f"degrees: write {tex}{arg}", self.tok(j).col)
         self.emit(")", ")", self.tok(j - 1).col)
         if power:
             self.emit("^", "op", col)
             self.emit(power, "x", col)
         nxt = self.tok(j)
         arg = self.source(k, j)
+        gap = " " if number else ""  # \sin^2 30, not \sin^230
         if _is(nxt, "op", "^"):
-            raise _fail(f"'{tex}{' ' if number else ''}{arg}^...' is ambiguous: write {tex}^2{arg} for ({tex}{arg})^2, "
+            if degrees:
+                raise _fail(f"'{tex} {arg}^...' has two exponents, which TeX refuses: write {tex}^2 {arg} for "
+                            f"({tex} {arg})^2", nxt.col)
+            raise _fail(f"'{tex}{gap}{arg}^...' is ambiguous: write {tex}^2{gap}{arg} for ({tex}{gap}{arg})^2, "
                         f"or {tex}({arg}^2)", nxt.col)
         # another function ends a bare argument, and so does a rate after a symbol: a rate is never
         # part of an angle, so \sin\theta_2\dot\theta_1^2 (Craig's s2 qd1^2) is sin(theta2) theta1_dot^2
-        rate = not number and nxt.kind == "cmd" and nxt.text in ("dot", "ddot")
+        rate = not number and self.is_rate(j)
         if self.starts_operand(nxt) and not self.is_function(j) and not rate and (number or not nxt.space):
-            rest = self.source(j, self.atom_end(j)) or "..."
-            raise _fail(f"is the argument of {tex} {arg} or {arg}{rest}? Write {tex}({arg}){rest} or "
-                        f"{tex}({arg}{rest})", nxt.col)
+            end = self.atom_end(j)
+            rest = self.source(j, end) or "..."
+            both = _glue(arg, rest)
+            if end > j and self.degree_sign(end) is not None:  # \sin 2\theta^\circ
+                raise _fail(f"degrees follow a number, as in {tex} 30^\\circ; {rest} is a symbol, not a number of "
+                            f"degrees: write {tex}({both})", self.tok(end).col)
+            raise _fail(f"is the argument of {tex} {arg} or {both}? Write {tex}({arg}){rest} or "
+                        f"{tex}({both})", nxt.col)
         return j
 
     def function_power(self, k: int, tex: str) -> tuple[str, int]:
@@ -733,6 +1042,18 @@ class _Translator:
                 return n.text, j + 2
         raise _fail(f"a power of {tex} must be a whole number, as in {tex}^2\\theta; otherwise write ({tex}(x))^{{...}}",
                     t.col)
+
+    def is_rate(self, k: int) -> bool:
+        """Whether tokens[k] starts a rate: \\dot, \\ddot, or a time derivative (\\frac{d\\theta_1}{dt},
+        d\\theta_1/dt, \\frac{d}{dt}\\theta_1), which is never part of an angle before it."""
+        t = self.tok(k)
+        if t.kind == "cmd" and t.text in ("dot", "ddot"):
+            return True
+        if t.kind == "cmd" and t.text in _FRACS and _is(self.tok(k + 1), "op", "{"):
+            return self.derivative_shape(k + 1, True) is not None
+        if _is(t, "name", "d") or self.d_word(k) or (t.kind == "cmd" and self.lone_d(k) is not None):
+            return self.derivative_shape(k, False) is not None
+        return False
 
     def is_function(self, k: int) -> bool:
         """Whether tokens[k] starts a function call (which ends a bare argument before it)."""
@@ -760,7 +1081,7 @@ class _Translator:
         """Where the atom starting at tokens[k] ends, without reading it (for messages)."""
         t = self.tok(k)
         if t.kind == "num":
-            return k + 1
+            return self.degree_sign(k + 1) or k + 1
         j = k
         while _is(self.tok(j), "cmd", "dot", "ddot"):
             j += 1
@@ -781,8 +1102,10 @@ class _Translator:
             return j
         return k  # not a simple atom: the message shows "..."
 
-    def atom(self, k: int) -> int:
-        """A symbol: dots, a base (letters, a Greek letter, \\mathrm{...}), a subscript; emits its name."""
+    def atom(self, k: int, more: int = 0) -> int:
+        """A symbol: dots, a base (letters, a Greek letter, \\mathrm{...}), a subscript; emits its name,
+        with ``more`` dots than are written (the order of a time derivative around it, which checks
+        that it is at most an acceleration)."""
         start, col = k, self.tok(k).col
         dots = opened = 0
         while True:
@@ -817,7 +1140,7 @@ class _Translator:
                 sub, k = self.subscript(k)
         if sub is not None and _is(self.tok(k), "op", "_"):
             raise _fail("a symbol has one subscript: write all of it in braces, as in I_{zz2}", self.tok(k).col)
-        name = base + (sub or "") + ("", "_dot", "_ddot")[dots]
+        name = base + (sub or "") + ("", "_dot", "_ddot")[dots + more]
         self.emit(name, "x", col)
         if _is(self.tok(k), "op", "'"):
             raise _fail(f"primes are not read in LaTeX answers: write a rate as \\dot{{{self.source(start, k)}}}",
@@ -895,12 +1218,21 @@ class _Cell(NamedTuple):
     cols: list[int]
     end_col: int
     hints: tuple[tuple[int, int, str], ...] = ()
+    derivatives: tuple[tuple[int, str, str], ...] = ()
 
-    def hint(self, col: int | None) -> tuple[str, int] | None:
-        """The message and column that explain an unresolved name at this column as written, if any."""
-        for first, last, message in self.hints if col is not None else ():
-            if first <= col <= last:
-                return message, first
+    def hint(self, col: int | None, resolver: NameResolver) -> tuple[str, int] | None:
+        """The message and column that explain an unresolved name at this column as written, if any
+        (of the outermost stretch: the derivative \\frac{d\\theta_1}{d\\theta_2} rather than its d\\theta_1)."""
+        found = min(((first, message) for first, last, message in self.hints if col is not None and first <= col <= last),
+                    default=None, key=lambda hint: hint[0])
+        if found is not None:
+            return found[1], found[0]
+        for at, shown, rate in self.derivatives:
+            if at == col:
+                rates = sorted(name for name in resolver.symbols if name.endswith("_dot"))
+                return (f"'{shown}' reads as {rate}, which is not a symbol of this problem (its rates: "
+                        f"{', '.join(rates) or 'none'}): the time derivative of anything else is not evaluated; "
+                        "write the result as an expression"), col
         return None
 
     def column(self, col: int | None) -> int | None:
@@ -917,7 +1249,7 @@ def _translate(tokens: list[_Tok], start: int, stop: int, src: str, limits: Limi
     translator = _Translator(tokens, start, stop, src, limits, letters)
     pieces = translator.run()
     plain, offsets, cols = _join(pieces)
-    return _Cell(plain, offsets, cols, tokens[stop].col, tuple(translator.hints))
+    return _Cell(plain, offsets, cols, tokens[stop].col, tuple(translator.hints), tuple(translator.derivatives))
 
 
 def _unwrap(tokens: list[_Tok]) -> tuple[int, int]:
@@ -1015,12 +1347,16 @@ def _echoed(formula: Formula) -> Formula:
 def _read(tokens: list[_Tok], start: int, stop: int, src: str, resolver: NameResolver, hits: set,
           limits: Limits) -> Formula:
     letters = frozenset(n for n in ("e", "E") if resolver.lookup(n) is not None)
+    if resolver.lookup("d") is not None:
+        letters |= {"d"}
+    elif "D" in resolver.symbols:
+        letters |= {"D"}  # a d is read as the problem's D (a case mistake): d\theta_1/dt may be a product too
     cell = _translate(tokens, start, stop, src, limits, letters)
     try:
         formula = resolver.parse(cell.plain, hits)
     except FormulaError as exc:
         col = cell.column(exc.column)
-        message, col = cell.hint(col) or (exc.message, col)
+        message, col = cell.hint(col, resolver) or (exc.message, col)
         raise _fail(message, col) from None
     written = src[tokens[start].col - 1:tokens[stop - 1].end]
     return _echoed(formula) if str(formula) != written.strip() else formula
@@ -1029,8 +1365,9 @@ def _read(tokens: list[_Tok], start: int, stop: int, src: str, resolver: NameRes
 def translate(text: str, *, limits: Limits = ENTRY_LIMITS, letters: frozenset = frozenset()) -> str:
     """The plain-syntax text a LaTeX formula is read as (``\\cos\\theta_1`` -> ``cos(theta1)``),
     before names are resolved; refuses with a FormulaError what it cannot read. ``letters`` are
-    those of e and E that the problem has as names: ``e^{x}`` is ``exp(x)`` unless e is one, and
-    ``E`` is refused (it is not Euler's number in LaTeX) unless it is one."""
+    those of e, E, d and D that the problem has as names: ``e^{x}`` is ``exp(x)`` unless e is one,
+    ``E`` is refused (it is not Euler's number in LaTeX) unless it is one, and a time derivative
+    (``\\frac{d\\theta_1}{dt}``, read as ``theta1_dot``) is refused as ambiguous if d (or D) is one."""
     tokens = _tokenize(text, limits)
     start, stop = _unwrap(tokens)
     return _translate(tokens, start, stop, text, limits, letters).plain
