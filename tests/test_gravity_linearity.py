@@ -30,7 +30,7 @@ def _variants(gravity) -> list[tuple[str, str, tuple]]:
     """(code, detail, gravity vector) of every wrong gravity the diagnosis should know, built here anew."""
     g = tuple(gravity)
     flipped = tuple(-x for x in g)
-    out = [("gravity_missing", "", (sp.Integer(0),) * 3), ("gravity_sign", "gravity points the other way", flipped)]
+    out = [("gravity_missing", "", (sp.Integer(0),) * 3), ("gravity_sign", "", flipped)]
     magnitude = sp.sqrt(sum(x**2 for x in g))
     for axis, name in enumerate("XYZ"):
         for sign, mark in ((1, "+"), (-1, "-")):
@@ -133,7 +133,7 @@ def test_craig_gravity_mistakes_match_the_potential_energy_closed_form():
     zero = 0 * g
     expected = {
         ("gravity_missing", ""): closed_form(zero, zero),
-        ("gravity_sign", "gravity points the other way"): closed_form(zero, g),
+        ("gravity_sign", ""): closed_form(zero, g),
         ("gravity_direction", "gravity acts along +X0"): closed_form(g, zero),
         ("gravity_direction", "gravity acts along -X0"): closed_form(-g, zero),
         ("gravity_direction", "gravity acts along +Z0"): closed_form(zero, zero),

@@ -88,12 +88,25 @@ def test_an_entry_rule_does_not_match_another_answer(tmp_path):
     assert r.verdict.rules == () and r.score == 3  # 3 of the 4 entries right
 
 
-def test_a_credit_rule_sets_the_score_and_the_explanation_says_so(tmp_path):
+def test_a_credit_rule_below_the_entry_by_entry_score_never_lowers_it(tmp_path):
     problem = with_rules(tmp_path, M=[LINK2_RULE])
     r = check(problem, tmp_path, M=[["m2*l2^2", CRAIG_M[0][1]], CRAIG_M[1]])["M"]
-    assert r.graded_score == 3 and r.score == 1  # credit 0.25 of 4 points
-    assert r.explanation == ("The instructor's feedback rule 1 for question M matches this answer and sets its score: "
-                             "1 of 4 (graded alone it would score 3).")
+    # 3 of the 4 entries right earn 3 of 4; the rule's 0.25 of 4 would charge the one slip twice
+    assert r.graded_score == 3 and r.rule_score == 1 and r.score == 3
+    assert [m.message for m in r.verdict.rules] == ["That is only link 2's contribution."]  # its message still shows
+    assert r.explanation == ("The instructor's feedback rule 1 for question M matches this answer; it gives 1 of 4, "
+                             "less than the 3 of 4 the answer earns entry by entry, which stands (a rule raises a "
+                             "score, never lowers it).")
+
+
+def test_a_credit_rule_raises_the_score_of_an_anticipated_wrong_answer(tmp_path):
+    rule = dict(LINK2_RULE, credit=0.5)
+    problem = with_rules(tmp_path, M=[rule])
+    wrong_elsewhere = [["m2*l2^2", "0"], ["0", CRAIG_M[1][1]]]  # M[1,1] as anticipated; M[1,2], M[2,1] missing
+    r = check(problem, tmp_path, M=wrong_elsewhere)["M"]
+    assert r.graded_score == 1 and r.rule_score == 2 and r.score == 2  # 1 of 4 entries right; the rule gives half
+    assert r.explanation == ("The instructor's feedback rule 1 for question M matches this answer and gives it 2 of 4 "
+                             "(graded entry by entry it would score 1).")
 
 
 def test_a_whole_answer_rule_with_points(tmp_path):
@@ -125,7 +138,7 @@ def test_a_rule_in_a_varied_problem_reads_in_each_students_numbers(tmp_path):
     M = [["0.64*m2", "0.64*m2 + 0.8*m2*c2"], ["0.64*m2 + 0.8*m2*c2", "0.64*m2"]]
     sub = write(tmp_path, {"problem": CRAIG_ID, "student": "ada", "answers": {"M": M}}, "answers.yaml")
     r = check_file(ProblemSpec.from_file(problem), sub, secret=SECRET).results[0]
-    assert r.verdict.rules and r.score == 1
+    assert r.verdict.rules and r.rule_score == 1 and r.score == 3  # the rule matched; 3 of 4 entries right stand
 
 
 @pytest.mark.parametrize("rule, where, message", [
@@ -262,7 +275,8 @@ def test_verify_reads_tests_from_a_file(tmp_path):
     problem = PROBLEMS / f"{CRAIG_ID}.yaml"
     tests = write(tmp_path, {"problem": CRAIG_ID, "tests": [FLIPPED_TEST]}, "tests.yaml")
     result = run("verify", str(problem), "--tests", str(tests))
-    assert result.exit_code == 0 and "PASS  test 'gravity flipped' (tests[1])" in result.stdout
+    # named by its file: its tests[1] is not the problem's own tests[1]
+    assert result.exit_code == 0 and f"PASS  test 'gravity flipped' ({tests}: tests[1])" in result.stdout
     other = write(tmp_path, {"problem": "seed-q2-pr", "tests": [FLIPPED_TEST]}, "other.yaml")
     result = run("verify", str(problem), "--tests", str(other))
     assert result.exit_code == 2 and "these tests are for 'seed-q2-pr', not for 'craig-6.7-planar-rr'" in result.stderr

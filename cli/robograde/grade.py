@@ -70,16 +70,25 @@ class QuestionResult:
 
     @property
     def rule(self):
-        """The instructor's feedback rule that sets this question's score (the first matching one
+        """The instructor's feedback rule that gives this question a score (the first matching one
         with points or credit), or None."""
         return next((m for m in self.verdict.rules if m.score is not None), None)
 
     @property
-    def score(self) -> float:
+    def rule_score(self) -> float | None:
+        """What the matching rule gives (between 0 and the question's points), or None."""
         rule = self.rule
-        if rule is not None:
-            return round(min(max(rule.score, 0.0), self.max_score), 6)
-        return self.graded_score
+        return None if rule is None else round(min(max(rule.score, 0.0), self.max_score), 6)
+
+    @property
+    def score(self) -> float:
+        """The comparison's score (:attr:`graded_score`), raised to what a matching feedback rule
+        gives when that is more. A rule is how an anticipated wrong answer earns partial credit; it
+        never lowers a score, since the comparison has already priced each wrong entry (a rule below
+        it would charge the same slip twice)."""
+        given = self.rule_score
+        graded = self.graded_score
+        return graded if given is None else max(given, graded)
 
     @property
     def graded_score(self) -> float:
@@ -104,10 +113,14 @@ class QuestionResult:
         """One sentence saying how the score came about, when it is not simply full marks or nothing given."""
         rule = self.rule
         if rule is not None:
-            graded = self.graded_score
-            text = (f"The instructor's feedback rule {rule.rule + 1} for question {self.question.id} matches this answer "
-                    f"and sets its score: {self.score:g} of {self.max_score:g}")
-            return text + (f" (graded alone it would score {graded:g})." if graded != self.score else ".")
+            graded, given, pts = self.graded_score, self.rule_score, self.max_score
+            named = f"The instructor's feedback rule {rule.rule + 1} for question {self.question.id} matches this answer"
+            if given > graded:
+                return f"{named} and gives it {given:g} of {pts:g} (graded entry by entry it would score {graded:g})."
+            if given == graded:
+                return f"{named}; it gives the same score, {given:g} of {pts:g}."
+            return (f"{named}; it gives {given:g} of {pts:g}, less than the {graded:g} of {pts:g} the answer earns entry "
+                    "by entry, which stands (a rule raises a score, never lowers it).")
         return self._graded_explanation
 
     @property

@@ -397,7 +397,7 @@ class QuestionReference:
             g_terms, base = [(sp.Integer(1), "answer")], []
         options = [
             ("gravity_missing", "", base),
-            ("gravity_sign", "gravity points the other way", base + [(-c, b) for c, b in g_terms]),
+            ("gravity_sign", "", base + [(-c, b) for c, b in g_terms]),  # the sentence says it all
             *[("gravity_direction", detail, base + [(sign * magnitude, axis)]) for axis, sign, detail in directions],
         ]
         pose = _pose_substitution(robot, q)

@@ -16,8 +16,9 @@ written, each independently:
   proven different matches.
 
 Every matching rule's message is appended to the question's feedback; the
-first matching rule that sets a score (``points:`` or ``credit:``) sets the
-question's score (see :mod:`robograde.grade`).
+first matching rule with a score (``points:`` or ``credit:``) raises the
+question's score to it when the comparison gives less, and never lowers it
+(see :attr:`robograde.grade.QuestionResult.score`).
 """
 
 from __future__ import annotations

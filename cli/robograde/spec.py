@@ -323,7 +323,8 @@ class FeedbackRule:
     It matches when the verdict has the ``mistake`` code (for ``entry`` only: that entry's), or
     when the answer (``entry``: that entry) equals ``answer``, compared as answers are graded,
     never by text. A matching rule's ``say`` is added to the feedback; with ``points`` (or
-    ``credit``, a share of the question's points) the rule also sets the question's score.
+    ``credit``, a share of the question's points) the rule also raises the question's score to
+    that, when the comparison gives less (a rule never lowers a score).
     """
 
     index: int
@@ -406,6 +407,8 @@ class QuestionTest:
     score: float | None = None
     student: str | None = None
     path: tuple = field(default=(), compare=False)
+    #: the file of a test given apart from the problem (``verify --tests FILE``); None: the problem's own
+    source: str | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)

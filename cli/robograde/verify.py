@@ -36,6 +36,7 @@ import sympy as sp
 from .engine import dynamics_ne, lagrange
 from .engine.numeric import compile_robot
 from .errors import RobogradeError, SpecError
+from .escape import printable
 from .grade import SubmissionResult, grade_submission
 from .names import NameResolver
 from .parse import Submission, parse_submission
@@ -101,7 +102,8 @@ def verify_file(path: str, *, secret: bytes | None = None, variants: int = DEFAU
         return VerifyReport(path, "?", (Check("structure", False, str(exc)),))
     extra: tuple[QuestionTest, ...] = ()
     if tests_file is not None:
-        extra = load_test_file(tests_file, problem, others=several)  # an unusable tests file: the invocation's error (exit 2)
+        extra = tuple(replace(t, source=tests_file)  # named by its file: tests[1] there is not the problem's tests[1]
+                      for t in load_test_file(tests_file, problem, others=several))  # unusable: the invocation's error (exit 2)
     return verify_problem(problem, secret=secret, variants=variants, students=students, extra_tests=extra)
 
 
@@ -407,7 +409,8 @@ def _expected(test: QuestionTest, result: SubmissionResult) -> list[str]:
 
 def _run_test(test: QuestionTest, problem: ProblemSpec, resolver: NameResolver, refs, base: ProblemReference,
               secret: bytes | None) -> Check:
-    label = f"test {test.name!r} (tests[{test.index + 1}])"  # counted from 1, as errors.format_path counts
+    where = f"{printable(test.source)}: " if test.source is not None else ""
+    label = f"test {test.name!r} ({where}tests[{test.index + 1}])"  # counted from 1, as errors.format_path counts
     if test.student is not None and problem.variation:
         v = variant(problem, secret or VERIFY_SECRET, test.student)
         targets = [(v, base.specialise(v.problem, v.values))]

@@ -25,13 +25,13 @@ questions:
     feedback:
       - when: {equals: "m2*l2^2", entry: "M[1,1]"}
         say: "M[1,1] is the inertia about joint 1 of both links, not only of link 2."
-        credit: 0.25
   - id: G
     ask: gravity_terms
     points: 3
     feedback:
       - when: {mistake: gravity_sign}
         say: "Check the direction of g in frame {0}: Y0 points up, so gravity is -g along Y0."
+        credit: 0.5
   - id: tau_hold
     ask: joint_torques
     title: "the torques that hold the arm still"
