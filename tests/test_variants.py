@@ -243,7 +243,7 @@ def test_the_students_own_reference_equals_a_fresh_derivation(varied):
 def test_check_uses_the_submissions_student_key_and_says_which_version(varied, secret_file, tmp_path):
     sub = submission(tmp_path, {"M": ADA_M}, student="ada")
     result = run("check", str(varied), str(sub), "--secret-file", str(secret_file))
-    assert "variant of student ada: l1=1 l2=0.8" in result.stdout
+    assert "the version of student ada: l1=1 l2=0.8" in result.stdout
     assert "✔ M: mass matrix M(q): correct" in result.stdout
     as_bob = run("check", str(varied), str(sub), "--secret-file", str(secret_file), "--student", "bob", "-f", "json")
     data = json.loads(as_bob.stdout)
@@ -293,7 +293,7 @@ def test_grade_records_each_students_version_in_records_csv_and_summary(varied, 
     assert summary["variants"][CRAIG_ID]["students"]["bob"] == "l1=0.5 l2=0.5"
     assert summary["variants"][CRAIG_ID]["parameters"] == ["l1", "l2"]
     assert "## Per-student versions (vary:)" in (tmp_path / "out" / "summary.md").read_text()
-    assert "variant of student cyd" in by["cyd"]["problems"][CRAIG_ID]["text"]
+    assert "the version of student cyd" in by["cyd"]["problems"][CRAIG_ID]["text"]
 
 
 def test_a_problem_that_does_not_vary_keeps_its_gradebook_columns(tmp_path):

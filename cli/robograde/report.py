@@ -371,7 +371,7 @@ def result_text(result, *, color: bool = False, width: int | None = None) -> str
         for text in ["  ".join(who)] if len("  ".join(who)) <= width else who:  # the id never split from its name
             say(text)
     if getattr(result, "variant", None) is not None:
-        say(f"variant of student {esc(result.variant.student)}: {esc(result.variant.label)}")
+        say(f"the version of student {esc(result.variant.student)}: {esc(result.variant.label)}")
     lines.append("")
     for r in result.results:
         v = r.verdict
