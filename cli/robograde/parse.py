@@ -24,22 +24,13 @@ from .names import ENTRY_LIMITS, NameResolver
 from .safeexpr import Formula, parse_formula, parse_matrix
 from .spec import ProblemSpec
 from .texinput import FORMATS, is_latex, read_latex_answer, read_latex_entry
+from .verdicts import entry_label  # noqa: F401 (named here too, where answers are read)
 from .yamlio import DateText, YamlLimits, load_yaml_documents, read_text
 
 __all__ = ["Answer", "NOT_READ", "NotRead", "Submission", "Unreadable", "NameResolver", "entry_label", "read_submissions", "parse_submission"]
 
 _SUBMISSION_KEYS = frozenset({"problem", "student", "answers", "notes", "format"})
 _LIMITS = ENTRY_LIMITS
-
-
-def entry_label(qid: str, index: tuple[int, int], shape: tuple[int, int] | None) -> str:
-    """An entry's name as students read it, in Craig's 1-based numbering: ``M[1,2]``, ``G[2]``, ``tau``."""
-    r, c = index
-    if shape == (1, 1):
-        return qid
-    if shape is not None and shape[1] == 1:
-        return f"{qid}[{r + 1}]"
-    return f"{qid}[{r + 1},{c + 1}]"
 
 
 @dataclass(frozen=True)

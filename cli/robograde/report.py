@@ -17,7 +17,7 @@ import yaml
 
 from .engine import expected_shape
 from .escape import json_text, printable
-from .parse import entry_label
+from .verdicts import entry_label
 from .solving import Solution
 from .spec import ProblemSpec, Question
 

@@ -9,7 +9,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["MISTAKES", "Mistake", "EntryVerdict", "RuleMatch", "Verdict"]
+__all__ = ["MISTAKES", "Mistake", "EntryVerdict", "RuleMatch", "Verdict", "entry_label"]
+
+
+def entry_label(qid: str, index: tuple[int, int], shape: tuple[int, int] | None) -> str:
+    """An entry's name as students read it, in Craig's 1-based numbering: ``M[1,2]``, ``G[2]``, ``tau``."""
+    r, c = index
+    if shape == (1, 1):
+        return qid
+    if shape is not None and shape[1] == 1:
+        return f"{qid}[{r + 1}]"
+    return f"{qid}[{r + 1},{c + 1}]"
 
 #: Every mistake code with the sentence that explains it.
 MISTAKES: dict[str, str] = {
