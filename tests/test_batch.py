@@ -140,6 +140,7 @@ def test_rerun_reuses_every_record_but_crashes_and_timeouts_and_starts_from_the_
     assert (out / "grades.csv").read_bytes() == before
 
 
+@pytest.mark.slow  # the default run has tests/test_jobs_scaling.py's byte-for-byte comparison of 1 and 2 jobs
 def test_jobs_1_and_jobs_2_give_byte_identical_outputs(klass, graded, tmp_path):
     folder, _ = klass
     out2, cache, _ = graded

@@ -104,7 +104,12 @@ def _kinematic_questions(n: int):
     yield _question("jacobian", frame=1, rows=(0, 1, 5))
 
 
-@pytest.mark.parametrize("name", sorted(SMALL_ARMS))
+# two arms in the default run (standard DH; a prismatic joint, modified DH), all four in `make test-slow`
+@pytest.mark.parametrize("name", [
+    "RRR (standard)", "SCARA RRPR (modified)",
+    pytest.param("spatial RRR (modified)", marks=pytest.mark.slow),
+    pytest.param("RPR with twists (modified)", marks=pytest.mark.slow),
+])
 def test_numeric_kinematics_equal_the_symbolic_engine_at_random_points(name):
     robot = SMALL_ARMS[name]().robot
     values = _point(robot, np.random.default_rng(7))

@@ -249,6 +249,7 @@ def test_the_safety_net_never_changes_a_key_silently(monkeypatch):
         __import__("robograde.report", fromlist=["solution_json"]).solution_json(solution))["notes"]
 
 
+@pytest.mark.slow  # a dozen fresh processes; make test-slow (and CI) runs it
 def test_keys_print_identically_in_fresh_processes():
     def key(*args: str, seed: str) -> bytes:
         env = dict(os.environ, PYTHONPATH=str(ROOT / "cli"), PYTHONHASHSEED=seed)
