@@ -122,7 +122,7 @@ def cli():
 @reports_errors
 def solve_command(problem, questions, fmt, at, budget, fragment, student, secret_file):
     """Print the answer key of PROBLEM (a problem YAML file)."""
-    from .engine.answers import PoseError
+    from .engine.answers import QuestionError
     from .packfile import NO_KEY, is_pack
     from .report import solution_json, solution_latex, solution_text, solution_yaml
     from .solving import parse_values, solve
@@ -134,7 +134,7 @@ def solve_command(problem, questions, fmt, at, budget, fragment, student, secret
     spec = _version(ProblemSpec.from_file(problem), student, secret_file)
     try:
         solution = solve(spec, list(questions) or None, parse_values(spec, _assignments(at)), budget=budget)
-    except PoseError as exc:  # a numeric question's pose lacks a value: the problem file's error
+    except QuestionError as exc:  # a question undefined for its robot (a pose without values...): the problem file's error
         raise exc.located(spec.source) from None
     if fmt == "html":
         from .html import solution_page as render

@@ -17,7 +17,7 @@ from . import __version__
 from .compare import REFERENCE_BUDGET, ProblemReference
 from .confirm import remember_proofs
 from .engine import reference as reference_answer
-from .engine.answers import PoseError
+from .engine.answers import QuestionError
 from .limits import expanded_terms, time_budget
 from .memo import SignedStore
 from .proofs import ProofStore
@@ -125,7 +125,7 @@ class ReferenceCache:
             with time_budget(REFERENCE_BUDGET, f"deriving the reference answer to {problem.id}:{q.id}"):
                 try:
                     exact[q.id] = reference_answer(problem.robot, q)
-                except PoseError as exc:  # a numeric question's pose lacks a value: the problem file's error
+                except QuestionError as exc:  # a question undefined for its robot: the problem file's error
                     raise exc.located(problem.source) from None
         if path is not None:
             try:

@@ -17,7 +17,7 @@ import numpy as np
 import sympy as sp
 
 from .engine import expected_shape, jacobian, jacobian_derivative, reference
-from .engine.answers import PoseError, combination_angles
+from .engine.answers import QuestionError, combination_angles
 from .engine.chain import frame_pose, tmatvec
 from .engine.newton_euler import newton_euler_tau
 from .engine.compiled import compile_kernel
@@ -93,7 +93,7 @@ class ProblemReference:
         if qid not in self._questions:
             try:
                 self._questions[qid] = QuestionReference(self, self.problem.question(qid))
-            except PoseError as exc:  # a numeric question's pose lacks a value: the problem file's error
+            except QuestionError as exc:  # a question undefined for its robot: the problem file's error
                 raise exc.located(self.problem.source) from None
         return self._questions[qid]
 

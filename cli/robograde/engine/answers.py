@@ -28,7 +28,7 @@ from .newton_euler import dynamics_ne, newton_euler
 from .numeric import compile_robot
 from .simplify import TIDY_WORK, tidy, tidy_matrix
 
-__all__ = ["AnswerKey", "PoseError", "answer_key", "combination_angles", "reference", "expected_shape", "SYMMETRIC_ASKS"]
+__all__ = ["AnswerKey", "PoseError", "QuestionError", "answer_key", "combination_angles", "reference", "expected_shape", "SYMMETRIC_ASKS"]
 
 #: Questions whose answer is a symmetric matrix (printed from its upper triangle).
 SYMMETRIC_ASKS = frozenset({"mass_matrix", "cartesian_mass_matrix"})
@@ -89,8 +89,11 @@ def reference(robot: Robot, question: Question) -> sp.ImmutableMatrix:
         return _at_pose(robot, question)
     try:
         result = _raw(robot, question)
-    except EngineError as exc:
-        raise EngineError(f"question {question.id} ({question.ask}): {exc}") from None
+    except QuestionError:
+        raise
+    except EngineError as exc:  # undefined for this robot (a Jacobian without full rank): the rows chosen, or the ask
+        raise QuestionError(question.index, "rows" if question.rows is not None else "ask",
+                            f"question {question.id} ({question.ask}): {exc}") from None
     if robot.trajectory:
         result = result.xreplace(robot.trajectory_substitution())
     return sp.ImmutableMatrix(result)
@@ -99,15 +102,23 @@ def reference(robot: Robot, question: Question) -> sp.ImmutableMatrix:
 _DYNAMICS = ("mass_matrix", "velocity_terms", "gravity_terms", "joint_torques")
 
 
-class PoseError(EngineError):
-    """A numeric question's ``at:`` lacks a value its answer depends on (:meth:`located` names the file)."""
+class QuestionError(EngineError):
+    """A question of the problem file asks for what is undefined for its robot: the problem file's
+    error, at the question's ``key`` (:meth:`located` names the file and the YAML path)."""
 
-    def __init__(self, index: int, message: str):
-        super().__init__(f"questions[{index}].at: {message}")
-        self.index, self.detail = index, message
+    def __init__(self, index: int, key: str, message: str):
+        super().__init__(f"questions[{index + 1}].{key}: {message}")
+        self.index, self.key, self.detail = index, key, message
 
     def located(self, source: str | None) -> SpecError:
-        return SpecError.at(source, ("questions", self.index, "at"), self.detail)
+        return SpecError.at(source, ("questions", self.index, self.key), self.detail)
+
+
+class PoseError(QuestionError):
+    """A numeric question's ``at:`` lacks a value its answer depends on."""
+
+    def __init__(self, index: int, message: str):
+        super().__init__(index, "at", message)
 
 
 def _at_pose(robot: Robot, question: Question) -> sp.ImmutableMatrix:

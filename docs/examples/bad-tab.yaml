@@ -1,0 +1,3 @@
+id: bad-tab
+parameters:
+	m1: {}

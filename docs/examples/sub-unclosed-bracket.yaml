@@ -1,0 +1,2 @@
+problem: seed-q2-pr
+answers: [1, 2

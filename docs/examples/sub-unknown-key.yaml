@@ -1,0 +1,3 @@
+problem: seed-q2-pr
+answer:
+  M: 0

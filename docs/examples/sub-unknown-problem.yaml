@@ -1,0 +1,3 @@
+problem: seed-q1-one-link
+answers:
+  M: 0
