@@ -204,7 +204,7 @@ def test_solve_text(name):
     assert_clean_exit(result, 0)
     spec = load(name)
     lines = result.stdout.splitlines()
-    assert lines[0] == f"{spec.title or spec.id} ({spec.id})"
+    assert lines[0] == (f"{spec.title} ({spec.id})" if spec.title else spec.id)
     for q in spec.questions:
         points = f"{q.points:g} point{'s' if q.points != 1 else ''}"
         assert any(line.startswith(f"{q.id}: ") and line.endswith(f"[{points}]") for line in lines), q.id
@@ -212,9 +212,17 @@ def test_solve_text(name):
     assert result.stderr == ""
 
 
+def test_the_notation_line_explains_labels_the_key_uses(tmp_path):
+    one_link = run("solve", str(PROBLEMS / "seed-q1-one-link.yaml")).stdout
+    assert "s12" not in one_link  # a one-joint problem has no sum of angles to explain
+    mass_only = run("solve", CRAIG, "-q", "M").stdout  # M (eq. 6.58) has cos(theta2) only
+    assert "notation: c2 = cos(theta2), ...;" in mass_only
+
+
 def test_solve_text_uses_craig_shorthand():
     text = run("solve", CRAIG, "-q", "G").stdout
-    assert "notation: c1 = cos(theta1), s12 = sin(theta1 + theta2)" in text
+    # Craig's G (eq. 6.60) has cos(theta1) and cos(theta1 + theta2): the notation line explains those two
+    assert "notation: c1 = cos(theta1), c12 = cos(theta1 + theta2), ...;" in text
     assert "c₁₂" in text  # pretty-printed c12
 
 

@@ -400,10 +400,26 @@ def _decimal_diagnosis(e: EntryVerdict, rows, qref: QuestionReference, pr, r: in
 
 
 def _point(formula, qref: QuestionReference, r: int, c: int, values, i: int) -> tuple[tuple[str, float], ...]:
-    """The sample point ``i``, restricted to the symbols the answer uses or the correct value depends on."""
+    """The sample point ``i``, restricted to the symbols the answer uses or the correct value depends on,
+    in the order a reader expects (:func:`_reading_order`)."""
     pr = qref.problem_ref
     relevant = formula.names | qref.depends_on(r, c)
-    return tuple((name, float(values[name][i])) for name in pr.order if name in relevant)
+    return tuple((name, float(values[name][i])) for name in _reading_order(pr) if name in relevant)
+
+
+def _reading_order(pr) -> tuple[str, ...]:
+    """The problem's symbols as a reader lists them: the parameters as declared, then joint by joint
+    q, qd, qdd (theta1, theta1_dot, theta1_ddot, theta2, ...), then any other (t), by name."""
+    found = getattr(pr, "_reading_order", None)
+    if found is None:
+        robot = pr.robot
+        ranked = [p.name for p in robot.parameters]
+        for j in robot.joints:
+            ranked += [j.q.name, j.qd.name, j.qdd.name]
+        rank = {name: k for k, name in enumerate(dict.fromkeys(ranked))}
+        found = tuple(sorted(pr.order, key=lambda name: (rank.get(name, len(rank)), name)))
+        pr._reading_order = found
+    return found
 
 
 def _confirm(rows, qref: QuestionReference, pr, mask) -> dict:

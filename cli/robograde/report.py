@@ -189,6 +189,21 @@ def _craig_labels(problem: ProblemSpec, expr: sp.Basic) -> dict:
     return mapping
 
 
+def _heading(problem: ProblemSpec) -> str:
+    """The problem's title and id, or its id alone when it has no title."""
+    return f"{problem.title} ({problem.id})" if problem.title else problem.id
+
+
+def _notation_examples(used: dict) -> str:
+    """Two of the shorthand labels a key uses, as what they stand for: the first of one angle and the
+    first of a sum (``c1 = cos(theta1), s12 = sin(theta1 + theta2)``), or the first two there are."""
+    ordered = sorted(used.items(), key=lambda item: (len(item[1].name), item[1].name[0] != "c", item[1].name))
+    single = [item for item in ordered if len(item[1].name) == 2]
+    summed = [item for item in ordered if len(item[1].name) > 2]
+    chosen = (single[:1] + summed[:1]) if single and summed else ordered[:2]
+    return ", ".join(f"{label} = {sp.sstr(f)}" for f, label in chosen)
+
+
 def display_form(problem: ProblemSpec, expr: sp.Basic) -> sp.Basic:
     """For text display only: Craig's c1, s12 for cos/sin of sums of revolute angles, dotted rates."""
     rename = {}
@@ -227,11 +242,12 @@ def solution_text(solution: Solution, *, shorthand: bool = True, width: int | No
         return textwrap.wrap(text, width, subsequent_indent="    ", break_on_hyphens=False) or [""]
 
     problem = solution.problem
-    lines = prose(f"{problem.title or problem.id} ({problem.id})")
+    lines = prose(_heading(problem))
     if solution.values:
         lines += prose("at " + _values_line(solution))
-    if shorthand and any(_craig_labels(problem, m) for _, m in solution.answers):
-        lines += prose("notation: c1 = cos(theta1), s12 = sin(theta1 + theta2), ...; dots are time derivatives")
+    used = {} if not shorthand else {k: v for _, m in solution.answers for k, v in _craig_labels(problem, m).items()}
+    if used:
+        lines += prose(f"notation: {_notation_examples(used)}, ...; dots are time derivatives")
     for qid, matrix in solution.answers:
         q = problem.question(qid)
         shown = display_form(problem, matrix) if shorthand else matrix
@@ -365,7 +381,7 @@ def result_text(result, *, color: bool = False, width: int | None = None) -> str
         lines.extend(textwrap.wrap(text, width, initial_indent=indent, subsequent_indent=hanging,
                                    break_on_hyphens=False) or [indent.rstrip()])
 
-    say(f"{esc(problem.title or problem.id)} ({esc(problem.id)})")
+    say(esc(_heading(problem)))
     if result.source:
         who = [f"submission: {esc(result.source)}"] + ([f"student: {esc(result.student)}"] if result.student else [])
         for text in ["  ".join(who)] if len("  ".join(who)) <= width else who:  # the id never split from its name
