@@ -29,17 +29,20 @@ demo: $(STAMP)
 	  $(BIN)/robograde grade problems/$$p.yaml --submissions $$d --out out/demo/$$p --cache out/demo/cache || exit $$?; done
 	@echo; cat out/demo/craig-6.7-planar-rr/summary.md
 
-## test: the default test suite (slow tests excluded)
+# Test worker processes (pytest-xdist): one per core by default; TEST_JOBS=0 runs in this process.
+TEST_JOBS ?= auto
+
+## test: the default test suite (slow tests excluded), one worker per core
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS)
 
 ## test-slow: only the tests marked slow
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) -m slow
 
 ## test-all: every test
 test-all: $(STAMP)
-	$(BIN)/python -m pytest -q -m "slow or not slow"
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) -m "slow or not slow"
 
 ## bench: the benchmarks in bench/, printing figures and ratios
 bench: $(STAMP)

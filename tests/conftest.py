@@ -13,6 +13,11 @@ import pytest
 os.environ.setdefault("ROBOGRADE_CACHE_KEY_FILE", os.path.join(tempfile.mkdtemp(prefix="robograde-test-key-"), "cache-key"))
 # ... and a cache folder of its own (check's default cache: references, proofs, remembered checks).
 os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="robograde-test-cache-")
+# Text reports are as wide as COLUMNS says: the tests expect the documented default (100 columns,
+# output not a terminal), whatever the terminal or the test runner (pytest-xdist's workers) sets.
+# A test about the width sets COLUMNS itself.
+os.environ.pop("COLUMNS", None)
+os.environ.pop("LINES", None)
 
 from robograde.spec import ProblemSpec
 
