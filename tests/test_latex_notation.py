@@ -285,3 +285,15 @@ def test_sympys_latex_of_an_exponential_reads_back():
     text = sympy.latex(expected)  # sympy prints exp(x) as e^{x}
     assert "e^{" in text
     assert sympy.simplify(meaning(read(text)) - expected) == 0
+
+
+@pytest.mark.parametrize("text, symbol", [
+    (r"\sin\theta_1\mathrm{m}_2", r"\mathrm{m}_2"),
+    (r"\sin\theta_1 \mathrm{m}", r"\mathrm{m}"),
+    (r"\sin\theta_1\mathrm{m_2}", r"\mathrm{m_2}"),
+])
+def test_a_glued_argument_written_with_mathrm_is_quoted_whole_in_the_question_asked(text, symbol):
+    message = str(refused(text))
+    # the two readings, each spelled out: never a bare "..." standing for the symbol
+    assert f"Write \\sin(\\theta_1){symbol} or \\sin(\\theta_1{symbol})" in message
+    assert "..." not in message

@@ -193,8 +193,13 @@ class _Operands(_Pass):
         while _is(self.tok(j), "cmd", "dot", "ddot"):
             j += 1
         t = self.tok(j)
-        if t.kind == "name" or (t.kind == "cmd" and t.text in _GREEK):
+        braced = t.kind == "cmd" and t.text in _TEXT_CMDS and _is(self.tok(j + 1), "op", "{")
+        if t.kind == "name" or (t.kind == "cmd" and t.text in _GREEK) or braced:
             j += 1
+            if braced:  # \mathrm{m}: through its closing brace
+                while self.tok(j).kind != "end" and not _is(self.tok(j), "op", "}"):
+                    j += 1
+                j += self.tok(j).kind != "end"
             if _is(self.tok(j), "op", "_"):
                 j += 1
                 if _is(self.tok(j), "op", "{"):
