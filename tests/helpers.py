@@ -1,8 +1,10 @@
-"""Test helpers: exact identity checks and random evaluation points."""
+"""Test helpers: exact identity checks, random evaluation points, and work counted in calls."""
 
 from __future__ import annotations
 
 import os
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -46,3 +48,69 @@ def output_files(out: Path) -> dict[str, bytes]:
             path = Path(root) / name
             found[path.relative_to(out).as_posix()] = path.read_bytes()
     return found
+
+
+class TooMuchWork(BaseException):
+    """Raised inside the call measured by :func:`calls_and_depth` once it passes ``max_calls``
+    (a BaseException, so that the code under test cannot catch it with ``except Exception``)."""
+
+
+@dataclass(frozen=True)
+class Work:
+    """What one call did, counted rather than timed: the same on any machine and under any load.
+
+    ``outcome`` is the return value, or the exception raised (a :class:`TooMuchWork` when the
+    count passed its cap); ``calls`` counts every Python and C function called on the way;
+    ``depth`` is the deepest nesting of Python calls below the caller (1 for a function that
+    calls no Python function; a recursive descent through n nested brackets reaches at least n).
+    Work done inside one C call (a big-integer power, a string copy) is not seen: this counts
+    algorithms written in Python, and complements the size limits that bound the C calls.
+    """
+
+    outcome: object
+    calls: int
+    depth: int
+
+    @property
+    def error(self) -> BaseException | None:
+        return self.outcome if isinstance(self.outcome, BaseException) else None
+
+
+def calls_and_depth(fn, *args, max_calls: int | None = None, **kwargs) -> Work:
+    """Call ``fn(*args, **kwargs)`` under ``sys.setprofile``, counting calls and the deepest nesting.
+
+    An exception becomes the outcome, except a failed assertion inside ``fn`` (a booby trap that
+    went off), which is re-raised. With ``max_calls`` the call is stopped once it makes more
+    calls than that (so a test of a linear bound fails quickly on a quadratic algorithm instead
+    of running it to the end under the profiler). A profiler installed before (coverage's, say)
+    is put back afterwards.
+    """
+    calls = depth = deepest = 0
+
+    def profile(frame, event, arg):
+        nonlocal calls, depth, deepest
+        if event == "call":
+            calls += 1
+            depth += 1
+            if depth > deepest:
+                deepest = depth
+        elif event == "return":
+            depth -= 1
+        elif event == "c_call":
+            calls += 1
+        else:
+            return
+        if max_calls is not None and calls > max_calls:
+            raise TooMuchWork(f"more than {max_calls:,} calls")
+
+    outer = sys.getprofile()
+    sys.setprofile(profile)
+    try:
+        outcome = fn(*args, **kwargs)
+    except AssertionError:
+        raise
+    except (Exception, TooMuchWork) as exc:  # noqa: BLE001 - the caller looks at what was raised
+        outcome = exc
+    finally:
+        sys.setprofile(outer)
+    return Work(outcome, calls, deepest)

@@ -12,12 +12,12 @@ import multiprocessing
 import os
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 import sympy as sp
 from conftest import PROBLEMS
+from helpers import calls_and_depth
 from robograde import decide as decide_module
 from robograde.compare import ProblemReference
 from robograde.confirm import confirm, confirm_entries
@@ -234,11 +234,17 @@ def test_same_input_gives_same_outcome_under_a_small_budget():
 
 
 def test_budget_is_checked_before_a_large_expansion():
-    # the estimate refuses the next multiplication before it is done: exhausting a small budget is fast
-    started = time.process_time()
-    d = decide(_heavy(), _heavy() + 1, budget=WorkBudget(1_000))
-    assert d.reason == "work_limit"
-    assert time.process_time() - started < 2.0
+    # the estimate refuses the next multiplication before it is done, so the work done stays within the
+    # allowance: nothing is charged past it (a step done first and charged after would be)
+    answer, reference, budget = _heavy(), _heavy() + 1, WorkBudget(1_000)
+    work = calls_and_depth(decide, answer, reference, budget=budget, max_calls=5_000)
+    assert work.error is None, work.error
+    assert work.outcome.outcome == "unknown" and work.outcome.reason == "work_limit"
+    assert budget.used <= budget.limit, budget
+    # and in Python calls: at most 5,000 (900 to 1,100 read the inputs and do the products allowed); doing the
+    # refused product first (1,296 term pairs, each a monomial product) takes about 9,000 more, and the
+    # whole expansion 30 million
+    assert work.calls <= 5_000, work.calls
 
 
 def test_work_counts_do_not_depend_on_hash_seed_or_history():

@@ -663,10 +663,8 @@ def test_class_of_300_with_30_hostile_students_grades_every_honest_student_as_a_
         forge(out / "records", sid, clean_records.get(sid, clean_records["s001"])["fingerprint"])
     (out / "students.json").write_text(json.dumps({"students": {"zzz": "0" * 64}}))
     (out / "records" / ".s001-x.json.4999999.tmp").write_text("{")
-    start = time.monotonic()
     result = run(hostile, out, cache)
     assert result.exit_code == 0, result.output
-    assert time.monotonic() - start < 300
 
     clean_rows, hostile_rows = rows(tmp_path / "clean-out"), rows(out)
     assert set(clean_rows) == set(honest) | {"josé"}

@@ -8,13 +8,13 @@ whitelist syntax of safeexpr; nothing is run and no LaTeX parser is used.
 from __future__ import annotations
 
 import re
-import time
 from functools import cache
 
 import pytest
 import sympy
 
 from conftest import PROBLEMS
+from helpers import calls_and_depth
 from robograde.errors import FormulaError, SubmissionError
 from robograde.grade import check_file
 from robograde.names import NameResolver
@@ -22,7 +22,7 @@ from robograde.parse import Unreadable, parse_submission
 from robograde.spec import ProblemSpec
 from robograde.texinput import is_latex, read_latex_answer, read_latex_entry, translate
 from robograde.yamlio import DateText
-from test_safeexpr import refuse
+from test_safeexpr import REFUSAL_DEPTH, assert_refused_with_bounded_work, refuse
 
 CRAIG = "craig-6.7-planar-rr"
 
@@ -519,22 +519,35 @@ LATEX_INJECTIONS = [
 
 
 @pytest.mark.parametrize("text", LATEX_INJECTIONS, ids=lambda s: s[:40])
-def test_latex_injections_are_refused_quickly_without_recursion(text, capfd):
+def test_latex_injections_are_refused_with_linear_work_and_without_recursion(text, capfd):
     for parse in (read, lambda t: read_latex_answer(t, resolver(), set())):
-        err, seconds = refuse(parse, text)  # eval, exec, compile, __import__, os.system booby-trapped
+        err, work = refuse(parse, text)  # eval, exec, compile, __import__, os.system booby-trapped
+        # at most 50 calls a character (plus 5,000) and 50 frames deep: see test_safeexpr.REFUSAL_CALLS_PER_CHAR
+        assert_refused_with_bounded_work(work, text)
         assert isinstance(err, FormulaError), f"accepted {text[:40]!r}"
-        assert seconds < 1.0, (text[:40], seconds)
     assert "hi" not in capfd.readouterr().out
 
 
-def test_long_latex_within_the_limits_is_read_without_recursion():
-    text = " + ".join(r"\frac{1}{2} m_1 \dot\theta_1^2" for _ in range(3000))
-    start = time.process_time()
-    formula = read(text)
-    assert time.process_time() - start < 3
-    assert sympy.expand(meaning(formula) - 1500 * m1 * t1d**2) == 0
-    nested = "{" * 99 + "m_1" + "}" * 99  # 99 deep: within the limit of 100
-    assert meaning(read(nested)) == m1
+def _kinetic_sum(terms: int) -> str:
+    """terms times one half m_1 theta_1-dot squared, in LaTeX."""
+    return " + ".join(r"\frac{1}{2} m_1 \dot\theta_1^2" for _ in range(terms))
+
+
+def test_long_latex_within_the_limits_is_read_in_linear_work_without_recursion():
+    # work counted in calls at 300 and at 1200 terms (1200 is 39,600 characters): linear work makes
+    # about 4 times as many calls at 4 times the size (measured: 4.0), a quadratic step 16 times as many
+    # (the smaller run is stopped past 100 calls a character, 3 times what it makes, so a quadratic step fails fast)
+    text = _kinetic_sum(300)
+    small = calls_and_depth(read, text, max_calls=100 * len(text))
+    assert small.error is None, small.error
+    large = calls_and_depth(read, _kinetic_sum(1200), max_calls=6 * small.calls)
+    assert large.calls <= 6 * small.calls, (small.calls, large.calls)
+    assert large.error is None, large.error
+    assert large.depth <= REFUSAL_DEPTH, large.depth  # a flat sum: no frame per term
+    assert sympy.expand(meaning(large.outcome) - 600 * m1 * t1d**2) == 0
+    nested = calls_and_depth(read, "{" * 99 + "m_1" + "}" * 99)  # 99 deep: within the limit of 100
+    assert nested.depth <= REFUSAL_DEPTH, nested.depth  # a recursive reader would be 99 frames deep or more
+    assert meaning(nested.outcome) == m1
 
 
 # -- the tables of docs/submission-format.md are real output ------------------------------------------

@@ -6,7 +6,6 @@ import builtins
 import os
 import pickle
 import re
-import time
 from contextlib import ExitStack
 from pathlib import Path
 from unittest.mock import patch
@@ -15,6 +14,7 @@ import numpy as np
 import pytest
 import sympy
 
+from helpers import TooMuchWork, Work, calls_and_depth
 from robograde.errors import FormulaError, RobogradeError
 from robograde.safeexpr import Formula, Limits, parse_formula, parse_matrix
 
@@ -232,13 +232,27 @@ def test_evaluate_missing_value():
 # -- size -------------------------------------------------------------------
 
 
-def test_5000_term_sum():
-    text = " + ".join(f"{'-' if k % 3 == 0 else ''}{1 + k % 4}*x{k % 50}" for k in range(5000))
-    start = time.process_time()
+def _signed_sum(terms: int) -> str:
+    """terms terms over x0..x49: -1*x0 + 2*x1 + 3*x2 + -4*x3 + ..."""
+    return " + ".join(f"{'-' if k % 3 == 0 else ''}{1 + k % 4}*x{k % 50}" for k in range(terms))
+
+
+def _read_convert_evaluate(text: str):
     formula = parse_formula(text)
-    expr = formula.to_sympy()
-    value = formula.evaluate({f"x{k}": np.ones(8) for k in range(50)})
-    assert time.process_time() - start < 3
+    return formula.to_sympy(), formula.evaluate({f"x{k}": np.ones(8) for k in range(50)})
+
+
+def test_5000_term_sum_is_read_converted_and_evaluated_in_linear_work():
+    # work counted in calls at 1250 and at 5000 terms: linear work makes about 4 times as many calls
+    # at 4 times the size (measured: 3.4, the sympy sum collects into 50 terms), a quadratic step 16
+    # (the smaller run is stopped past 100 calls a character, 4 times what it makes, so a quadratic step fails fast)
+    text = _signed_sum(1250)
+    small = calls_and_depth(_read_convert_evaluate, text, max_calls=100 * len(text))
+    assert small.error is None, small.error
+    large = calls_and_depth(_read_convert_evaluate, _signed_sum(5000), max_calls=6 * small.calls)
+    assert large.calls <= 6 * small.calls, (small.calls, large.calls)
+    assert large.error is None, large.error
+    expr, value = large.outcome
     assert len(expr.args) == 50
     assert value[0] == float(expr.subs({sympy.Symbol(f"x{k}"): 1 for k in range(50)}))
 
@@ -361,10 +375,30 @@ INJECTIONS = [
 ]
 
 
-def refuse(parse, text: str) -> tuple[FormulaError | None, float]:
-    """Parse text with eval, exec, compile, __import__ and os.system booby-trapped; also the CPU
-    seconds it took (this process's CPU time, not the wall clock, so other load cannot fail the
-    bound: it guards against a refusal that first does runaway work, not a performance target)."""
+#: Refusing a text, by any reader (plain, LaTeX, students' notation), costs at most
+#: REFUSAL_CALLS_PER_CHAR function calls per character it may read, plus REFUSAL_CALLS_FIXED. The readers
+#: make about 10 per character on the largest refused texts (20 on nested ones such as x^{x^{...),
+#: plus at most 1,300 to start; a reader that went back over the text for each token would make
+#: about n**2 / 2 calls, 5 billion for the 100,000 '(' of the LaTeX corpus against a bound of 5 million.
+#: Text past the character limit is refused unread: its length does not count.
+REFUSAL_CALLS_PER_CHAR = 50
+REFUSAL_CALLS_FIXED = 5_000
+#: The deepest Python call nesting a refusal may reach (the readers reach about 10 to 20, and do not
+#: recurse into brackets): one that recursed once per bracket would pass 100 frames before its
+#: nesting limit of 100 refused the text.
+REFUSAL_DEPTH = 50
+
+
+def refusal_calls(text: str, limits: Limits = Limits()) -> int:
+    """The most calls the refusal of ``text`` may make: linear in the characters a reader may read."""
+    return REFUSAL_CALLS_PER_CHAR * min(len(text), limits.max_chars) + REFUSAL_CALLS_FIXED
+
+
+def refuse(parse, text: str) -> tuple[FormulaError | None, Work]:
+    """Parse text with eval, exec, compile, __import__ and os.system booby-trapped: the error it was
+    refused with (None when it was read, or when it ran past the work bound) and the work it took,
+    counted in calls and call depth (tests.helpers.calls_and_depth), never timed. The count stops
+    soon after passing :func:`refusal_calls` so that a runaway reader fails the test quickly."""
 
     def forbidden(*args, **kwargs):
         raise AssertionError("code was executed")
@@ -373,20 +407,26 @@ def refuse(parse, text: str) -> tuple[FormulaError | None, float]:
         for name in ("eval", "exec", "compile", "__import__"):
             traps.enter_context(patch.object(builtins, name, forbidden))
         traps.enter_context(patch.object(os, "system", forbidden))
-        start = time.process_time()
-        try:
-            parse(text)
-        except FormulaError as err:
-            return err, time.process_time() - start
-    return None, time.process_time() - start
+        work = calls_and_depth(parse, text, max_calls=refusal_calls(text))
+    if isinstance(work.outcome, FormulaError):
+        return work.outcome, work
+    if isinstance(work.outcome, BaseException) and not isinstance(work.outcome, TooMuchWork):
+        raise work.outcome
+    return None, work
+
+
+def assert_refused_with_bounded_work(work: Work, text: str) -> None:
+    """The refusal stayed within the linear call bound and the depth bound (see REFUSAL_CALLS_PER_CHAR)."""
+    assert work.calls <= refusal_calls(text), (text[:40], len(text), work.calls, refusal_calls(text))
+    assert work.depth <= REFUSAL_DEPTH, (text[:40], work.depth)
 
 
 @pytest.mark.parametrize("text", INJECTIONS, ids=lambda s: s[:40])
-def test_injection_corpus_is_refused_quickly(text, capfd):
+def test_injection_corpus_is_refused_with_linear_work_and_no_recursion(text, capfd):
     for parse in (parse_formula, parse_matrix):
-        err, seconds = refuse(parse, text)
+        err, work = refuse(parse, text)
+        assert_refused_with_bounded_work(work, text)
         assert isinstance(err, RobogradeError), f"{parse.__name__} accepted {text[:40]!r}"
-        assert seconds < 0.5
     assert "hi" not in capfd.readouterr().out
 
 

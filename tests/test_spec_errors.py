@@ -16,7 +16,6 @@ import resource
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 from typing import Any, Callable
 
@@ -25,6 +24,7 @@ import sympy as sp
 import yaml
 
 from conftest import BUNDLED, PROBLEMS, ROOT
+from helpers import calls_and_depth
 from robograde.errors import SpecError, format_path
 from robograde.spec import TIME, ProblemSpec
 from robograde.yamlio import YamlLimits
@@ -539,13 +539,18 @@ def _laughs(width: int, depth: int, indent: str = "") -> list[str]:
     return lines
 
 
-def test_alias_bomb_is_refused_quickly():
+def test_alias_bomb_is_refused_in_work_linear_in_the_file():
     # 12 references on each of 9 levels: 12**9 (5e9) "lol"s if expanded
     text = "\n".join(["notes:", *_laughs(12, 9, "  "), "title: *lol9"]) + "\n" + dump(one_link())
-    start = time.process_time()
-    error = assert_fails(text, "<top level>", "the YAML expands to more than 200,000 values")
-    assert time.process_time() - start < 2
-    assert len(error.complaints) == 1
+    # work counted in calls: at most 100 a character of the file, plus 5,000 (reading it, refusing it
+    # and checking the complaint take 2,100 with libyaml's loader, 23,000 with PyYAML's pure-Python
+    # one). Sizing each shared node once is linear in the file; a check that walked the expanded
+    # document would make at least a call per value: 200,000 to reach the limit, 5e9 to the end.
+    bound = 100 * len(text) + 5_000  # 118,600 for these 1,136 characters
+    work = calls_and_depth(assert_fails, text, "<top level>", "the YAML expands to more than 200,000 values",
+                           max_calls=bound)
+    assert work.calls <= bound, (work.calls, bound)
+    assert len(work.outcome.complaints) == 1
 
 
 def test_alias_limit_is_configurable():

@@ -9,19 +9,19 @@ keep the strict grammar, which tests/test_safeexpr.py covers.
 from __future__ import annotations
 
 import pickle
-import time
 from functools import lru_cache
 
 import pytest
 import sympy
 
 from conftest import PROBLEMS
+from helpers import calls_and_depth
 from robograde.errors import FormulaError, RobogradeError
 from robograde.names import ENTRY_LIMITS, NameResolver
 from robograde.parse import parse_submission
 from robograde.safeexpr import Formula, Limits, parse_formula, parse_matrix
 from robograde.spec import ProblemSpec
-from test_safeexpr import INJECTIONS, refuse
+from test_safeexpr import INJECTIONS, assert_refused_with_bounded_work, refuse
 
 a, b, c, d, x, y, z = sympy.symbols("a b c d x y z")
 BIG = Limits(max_chars=2_000_000, max_tokens=1_000_000)
@@ -498,16 +498,16 @@ SPACED_INJECTIONS = [
 
 
 @pytest.mark.parametrize("text", INJECTIONS + SPACED_INJECTIONS, ids=lambda s: s[:40])
-def test_injections_are_refused_when_reading_answers(text, capfd):
+def test_injections_are_refused_when_reading_answers_with_linear_work_and_no_recursion(text, capfd):
     names = resolver("craig-6.7-planar-rr")
 
     def matrix(t):
         return parse_matrix(t, resolve=names, limits=ENTRY_LIMITS, degrees=True, implicit=True)
 
     for parse in (lambda t: names.parse(t, set()), matrix):
-        err, seconds = refuse(parse, text)
+        err, work = refuse(parse, text)
+        assert_refused_with_bounded_work(work, text)  # linear in the text, no recursion (see test_safeexpr)
         assert isinstance(err, RobogradeError), f"accepted {text[:40]!r}"
-        assert seconds < 0.5
     assert "hi" not in capfd.readouterr().out
 
 
@@ -535,12 +535,25 @@ def test_long_implicit_products_need_no_recursion():
     assert glued.to_sympy() == 2 * x**20_000
 
 
-def test_5000_term_sum_of_implicit_products():
-    text = " + ".join(f"{1 + k % 4} x{k % 50} y" for k in range(5000))
-    start = time.process_time()
+def _read_and_convert(text: str):
     formula = read(text)
-    expr = formula.to_sympy()
-    assert time.process_time() - start < 3
+    return formula, formula.to_sympy()
+
+
+def test_5000_term_sum_of_implicit_products_is_read_in_linear_work():
+    def implicit_sum(terms: int) -> str:
+        return " + ".join(f"{1 + k % 4} x{k % 50} y" for k in range(terms))
+
+    # work counted in calls at 1250 and at 5000 terms: linear work makes about 4 times as many calls
+    # at 4 times the size (measured: 3.7), a quadratic step 16 times as many
+    # (the smaller run is stopped past 100 calls a character, 4 times what it makes, so a quadratic step fails fast)
+    text = implicit_sum(1250)
+    small = calls_and_depth(_read_and_convert, text, max_calls=100 * len(text))
+    assert small.error is None, small.error
+    large = calls_and_depth(_read_and_convert, implicit_sum(5000), max_calls=6 * small.calls)
+    assert large.calls <= 6 * small.calls, (small.calls, large.calls)
+    assert large.error is None, large.error
+    formula, expr = large.outcome
     assert len(expr.args) == 50 and formula.implicit
 
 
