@@ -405,3 +405,22 @@ def test_a_differential_that_no_dt_divides_is_explained_as_no_rate(text, column,
     assert (err.message, err.column) == (message, column)
     rate = re.search(r"write (\S+) for", message).group(1)
     assert meaning(read(rate)) in (t1d, t1dd)
+
+
+@pytest.mark.parametrize("text", [
+    r"\frac{d}{dt}(\theta_1)^2", r"\frac{d}{dt}{\theta_1}^2", r"\frac{d}{dt}\left(\theta_1\right)^2",
+    r"d/dt(\theta_1)^2", r"\frac{d^2}{dt^2}(\theta_1)^2", r"\frac{d}{dt}{\dot\theta_1}^2", r"\frac{d}{dt}(\theta_1)^{-1}",
+])
+def test_a_power_after_a_delimited_operand_of_d_dt_is_ambiguous(text):
+    # TeX shows d/dt (theta_1)^2, which is read as the derivative of theta_1^2 (2 theta_1 thetadot_1), not as
+    # thetadot_1^2: the same refusal as for the bare d/dt theta_1^2 (braces do not even show)
+    assert "is ambiguous: write" in str(refused(text))
+
+
+@pytest.mark.parametrize("text, power", [
+    (r"\frac{d}{dt}(\theta_1)", 1),
+    (r"\left(\frac{d\theta_1}{dt}\right)^2", 2),
+    (r"\frac{d\theta_1}{dt}^2", 2),
+])
+def test_the_square_of_a_rate_written_around_the_derivative_is_read(text, power):
+    assert meaning(read(text)) == S["theta1_dot"] ** power

@@ -7,10 +7,16 @@ import pytest
 from robograde import commands
 
 
+@pytest.fixture(autouse=True)
+def _restored(monkeypatch):
+    """main() sets all three: each is restored to what it was when the test ends."""
+    for name in commands._ONE_THREAD:
+        monkeypatch.setenv(name, "placeholder")
+        monkeypatch.delenv(name)
+
+
 @pytest.mark.parametrize("name", commands._ONE_THREAD)
-def test_command_sets_one_thread_when_unset(monkeypatch, name):
-    monkeypatch.setenv(name, "placeholder")  # so that the test's end restores what was there before
-    monkeypatch.delenv(name)
+def test_command_sets_one_thread_when_unset(name):
     with pytest.raises(SystemExit) as done:
         commands.main(["--version"])
     assert done.value.code == 0

@@ -128,3 +128,53 @@ def test_the_same_answer_gets_the_same_verdict_in_any_order(craig):
     assert [v.status for v in first] == [v.status for v in reversed(second)]
     assert first[0].status == "correct" and first[1].status != "correct" and first[2].status != "correct"
     assert [v.feedback for v in first] == [v.feedback for v in reversed(second)]
+
+
+def _audit_plainly(seed: int, count: int, size: int, window: range) -> list[int]:
+    """The audit points written out plainly: 16-bit little-endian words of SHAKE-256 of b"audit\\0" and
+    the seed's 8 little-endian bytes, modulo size, each kept the first time it appears outside the window."""
+    words = 4 * count
+    while True:
+        data = hashlib.shake_256(b"audit\x00" + seed.to_bytes(8, "little")).digest(2 * words)
+        kept: list[int] = []
+        for k in range(0, len(data), 2):
+            v = (data[k] | data[k + 1] << 8) % size
+            if v not in window and v not in kept:
+                kept.append(v)
+            if len(kept) == count:
+                return kept
+        words *= 2
+
+
+@pytest.mark.parametrize("seed", [0, 7, 2**64 - 1])
+def test_audit_points_are_the_documented_points_outside_the_window(craig, seed):
+    _, ref = craig
+    qref = ref.question("G")
+    values, _ = points.sample(qref, seed, 96)
+    extra, R = points.audit(values, qref, seed)
+    window = range(values.index.start, values.index.stop)
+    expected = _audit_plainly(seed, 8, points.POOL, window)
+    table = points.pool(qref).table
+    names = points.pool(qref).names
+    assert all(np.array_equal(extra[n], table[names.index(n), expected]) for n in names)
+    assert np.array_equal(R, qref.evaluate(dict(extra)), equal_nan=True)
+    with pytest.raises(ValueError):
+        extra["theta1"][0] = 0.0  # read-only, as the window's values
+
+
+def test_an_undecided_entry_is_tested_in_40_digits_outside_its_window(craig):
+    spec, ref = craig
+    qref = ref.question("G")
+    # right to 1e-9 at every point, outside the exact class (exp): the exact decision cannot settle it
+    wrong = "m2*l2*g*cos(theta1 + theta2) + 1e-9*exp(theta1)"
+    doc = {"problem": spec.id, "answers": {"G": ["m2*l2*g*cos(theta1+theta2) + (m1+m2)*l1*g*cos(theta1)", wrong]}}
+    answer = parse_submission(doc, spec, resolver=ref.resolver).answers[0]
+    verdict = compare(answer, qref, seed_text="audit-test")
+    (entry,) = [e for e in verdict.entries if e.index == (1, 0)]
+    assert entry.mistakes == ("close_but_wrong",)
+    from robograde.compare import _seed
+    window = points.choose(_seed(spec.digest or spec.id, "G", "audit-test"), 3 * ref.samples)
+    at = dict(entry.counterexample)["theta1"]
+    theta1 = points.pool(qref).values["theta1"]
+    where = [int(i) for i in np.flatnonzero(theta1 == at)]
+    assert where and not any(window.start <= i < window.stop for i in where)  # a point outside the window

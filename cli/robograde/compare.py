@@ -230,7 +230,8 @@ def _compare(
 
     pr = qref.problem_ref
     k = pr.samples
-    values, R = _sample(qref, _seed(pr.problem.digest or pr.problem.id, question.id, seed_text), 3 * k)
+    seed = _seed(pr.problem.digest or pr.problem.id, question.id, seed_text)
+    values, R = _sample(qref, seed, 3 * k)
     constant = qref.constant_entries
     try:
         A = _evaluate_answer(rows, values, 3 * k)
@@ -325,17 +326,25 @@ def _compare(
                 entry_ok[r, c] = False
         entries = [_decided(e, decisions.get(e.index)) for e in entries]
         # an entry the exact decision cannot settle gets a stronger numeric test: 40 significant
-        # digits at 8 of its points, agreeing to 1e-20 (an exact answer agrees to ~1e-38)
-        for (r, c), d in decisions.items():
-            if d.outcome != "unknown" or not entry_ok[r, c]:
-                continue
-            points = np.flatnonzero(np.isfinite(R[:, r, c]) & well_posed)[:8]
-            if _agrees_precisely(rows[r][c], qref, r, c, values, points, scale, rtol=1e-20) is False:
+        # digits at 8 points outside its window (points.audit; a pack: its own fixed points),
+        # agreeing to 1e-20 (an exact answer agrees to ~1e-38)
+        undecided = [(r, c) for (r, c), d in decisions.items() if d.outcome == "unknown" and entry_ok[r, c]]
+        if undecided:
+            if type(values) is points.Sample:
+                extra, extra_R = points.audit(values, qref, seed)
+                with np.errstate(all="ignore"):
+                    extra_max = np.max(np.abs(np.where(np.isfinite(extra_R), extra_R, 0.0)).reshape(len(extra_R), -1), axis=1)
+                extra_posed, extra_A = extra_max <= 1e3 * max(typical, 1e-12), _evaluate_answer(rows, extra, len(extra_R))
+            else:
+                extra, extra_R, extra_posed, extra_A = values, R, well_posed, A
+        for r, c in undecided:
+            points_at = np.flatnonzero(np.isfinite(extra_R[:, r, c]) & extra_posed)[:8]
+            if _agrees_precisely(rows[r][c], qref, r, c, extra, points_at, scale, rtol=1e-20) is False:
                 entry_ok[r, c] = False
-                at = int(points[0])
+                at = int(points_at[0])
                 entries = [replace(e, verdict="incorrect", mistakes=("close_but_wrong",),
-                                   counterexample=_point(rows[r][c], qref, r, c, values, at),
-                                   got=float(A[at, r, c]), expected=float(R[at, r, c]))
+                                   counterexample=_point(rows[r][c], qref, r, c, extra, at),
+                                   got=float(extra_A[at, r, c]), expected=float(extra_R[at, r, c]))
                            if e.index == (r, c) else e for e in entries]
         if entry_ok.all() and entries and all(e.method == "symbolic" for e in entries):
             method = "symbolic"

@@ -188,8 +188,8 @@ def _shows_work(submission: Submission, problem: ProblemSpec | None = None) -> b
     numeric = {q.id for q in problem.questions if q.at is not None} if problem is not None else set()
 
     def work(a, f) -> bool:
-        if isinstance(f, Unreadable) or not hasattr(f, "names"):
-            return False
+        if isinstance(f, Unreadable) or not hasattr(f, "names") or not hasattr(f, "evaluate"):
+            return False  # unreadable, or not read at all (an answer of the wrong shape: NotRead)
         if f.names:
             return True
         if a.question_id in numeric:

@@ -3,10 +3,12 @@
 Every question has a pool of :data:`POOL` random points, drawn once from a seed that depends
 only on the problem and the question. An answer is compared at ``count`` consecutive points of
 that pool (a window), whose start is chosen by a seed that comes from the answer itself
-(compare.py), so a verdict depends on nothing but the problem, the question and the answer,
-and a student cannot aim an answer at points that move whenever the answer changes. The pool's
-points are independent draws, so the points of any window chosen without looking at their
-values are independent draws too; a window is a view of the pool, not a copy.
+(compare.py), so a verdict depends on nothing but the problem, the question and the answer.
+The pool's points are independent draws, so for an honest answer the points of its window are
+independent draws too; a window is a view of the pool, not a copy. Against an answer crafted to
+agree at one window (there are only ``POOL - count + 1`` windows, and the pool can be computed
+from the problem file) the defence is the exact decision, and where it cannot decide, a 40-digit
+test at points outside the window (:func:`audit`).
 
 What is computed from the points alone (the reference's values, a diagnosis' alternative
 answers and reference terms) is computed at each point of the pool once, the first time an
@@ -28,7 +30,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["POOL", "Pool", "Sample", "at", "choose", "sample"]
+__all__ = ["POOL", "Pool", "Sample", "at", "audit", "choose", "sample"]
 
 #: Points in a question's pool.
 POOL = 1024
@@ -70,7 +72,7 @@ class Pool:
         kept, done = found
         window = done[index]
         if not window.all():
-            missing = np.flatnonzero(~window) + index.start
+            missing = np.flatnonzero(~window) + index.start if type(index) is slice else index[~window]
             out = np.asarray(fn(dict(zip(self.names, self.table[:, missing]))))
             if kept is None:
                 kept = found[0] = np.empty((self.size, *out.shape[1:]), dtype=out.dtype)
@@ -82,9 +84,10 @@ class Pool:
         view.flags.writeable = False  # the pool's own values, shared by every answer
         return view
 
-    def choose(self, index: slice) -> Sample:
+    def choose(self, index: slice | np.ndarray) -> Sample:
         out = Sample()
-        values = self.table[:, index]  # a view of the read-only table: read-only too
+        values = self.table[:, index]  # a window: a view of the read-only table, read-only too
+        values.flags.writeable = False  # (positions: a copy, made read-only as well)
         dict.update(out, zip(self.names, values))
         out.pool, out.index = self, index
         return out
@@ -98,6 +101,31 @@ def choose(seed: int, count: int, size: int = POOL) -> slice:
         raise ValueError(f"cannot choose {count} distinct points of {size}")
     start = int.from_bytes(hashlib.shake_256(seed.to_bytes(8, "little")).digest(8), "little") % (size - count + 1)
     return slice(start, start + count)
+
+
+def audit(values: Sample, qref, seed: int, count: int = 8) -> tuple[Sample, np.ndarray]:
+    """``count`` points of the pool outside the window of ``values`` (a :class:`Sample`), and the
+    reference's values there: where an entry agrees at its window and the exact decision cannot
+    settle it, the 40-digit test looks at these. A window has only ``POOL - count + 1`` possible
+    starts, so an answer crafted to agree at one window could be varied until its own seed picks
+    that window; these points come from 16-bit words of SHAKE-256 of another reading of the seed
+    (each position kept the first time it appears), like a random subset of the rest of the pool,
+    which no such variation can aim at."""
+    p, window = values.pool, values.index
+    stream = hashlib.shake_256(b"audit\x00" + seed.to_bytes(8, "little"))
+    chosen: list[int] = []
+    words = 4 * count
+    while len(chosen) < count:
+        chosen.clear()
+        for v in np.frombuffer(stream.digest(2 * words), dtype="<u2") % p.size:
+            v = int(v)
+            if not window.start <= v < window.stop and v not in chosen:
+                chosen.append(v)
+                if len(chosen) == count:
+                    break
+        words *= 2
+    index = np.array(chosen, dtype=np.intp)
+    return p.choose(index), p.of(qref.evaluate, index)
 
 
 def pool(qref) -> Pool:

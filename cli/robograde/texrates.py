@@ -94,6 +94,9 @@ class _Rates(_Operands):
             raise _fail(f"'{shown}' after '/' is ambiguous: write {rate}, or put the derivative in parentheses", col)
         if bare:
             self.after_operand(j, operator, _dotted(dots, symbol), rate)
+        elif applied and _is(self.tok(j), "op", "^"):  # d/dt (theta_1)^2 reads as the derivative of the square
+            raise _fail(f"'{shown}^...' is ambiguous: write {rate}^2 for the square of the rate; the derivative of a "
+                        "power is not evaluated, write it worked out", self.tok(j).col)
         self.operand_start()
         first = len(self.out)
         self.variable(var, order, word)

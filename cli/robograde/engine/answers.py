@@ -151,7 +151,11 @@ def _at_pose(robot: Robot, question: Question) -> sp.ImmutableMatrix:
             question.index, f"question {question.id} asks for numbers, but its value depends on {listed}, "
             f"which {'has' if len(missing) == 1 else 'have'} no value there; give {'it' if len(missing) == 1 else 'them'} under at:"
         )
-    return sp.ImmutableMatrix(result.evalf(15))
+    numbers = sp.ImmutableMatrix(result.evalf(15))
+    if any(e.has(sp.nan, sp.zoo, sp.oo, -sp.oo) for e in numbers):  # (varied parameters may stay symbols)
+        raise PoseError(question.index, f"question {question.id} ({question.ask}) is undefined at its pose (a singular "
+                        "configuration?): choose another pose under at:")
+    return numbers
 
 
 @dataclass(frozen=True)
@@ -245,7 +249,7 @@ def answer_key(problem: ProblemSpec, question_ids=None, budget: float | None = N
             out.append((q.id, reference(robot, q)))
             continue
         key = None
-        if q.ask.startswith("cartesian_") and not robot.trajectory:
+        if q.ask.startswith("cartesian_") and not robot.trajectory and q.at is None:  # (a numeric one: its numbers)
             try:
                 key = _cartesian_key(robot, q, angles, work, budget, notes)
             except EngineError:
