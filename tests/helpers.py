@@ -114,3 +114,17 @@ def calls_and_depth(fn, *args, max_calls: int | None = None, **kwargs) -> Work:
     finally:
         sys.setprofile(outer)
     return Work(outcome, calls, deepest)
+
+
+def linear_work(fn, small_input, large_input, *, per_char: int = 100, ratio: float = 6.0) -> Work:
+    """``fn`` run on two inputs, the large one 4 times the small one: the large run's Work, after
+    asserting that both succeed and the large one makes at most ``ratio`` times the small one's calls
+    (linear work makes about 4 times as many, a quadratic step 16 times). The small run is stopped past
+    ``per_char`` calls a character and the large one past ``ratio`` times the small one's, so a
+    quadratic step fails fast instead of running for minutes under the profiler."""
+    small = calls_and_depth(fn, small_input, max_calls=per_char * len(small_input))
+    assert small.error is None, small.error
+    large = calls_and_depth(fn, large_input, max_calls=int(ratio * small.calls))
+    assert large.calls <= ratio * small.calls, (small.calls, large.calls)
+    assert large.error is None, large.error
+    return large

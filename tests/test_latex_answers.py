@@ -14,7 +14,7 @@ import pytest
 import sympy
 
 from conftest import PROBLEMS
-from helpers import calls_and_depth
+from helpers import calls_and_depth, linear_work
 from robograde.errors import FormulaError, SubmissionError
 from robograde.grade import check_file
 from robograde.names import NameResolver
@@ -537,12 +537,7 @@ def test_long_latex_within_the_limits_is_read_in_linear_work_without_recursion()
     # work counted in calls at 300 and at 1200 terms (1200 is 39,600 characters): linear work makes
     # about 4 times as many calls at 4 times the size (measured: 4.0), a quadratic step 16 times as many
     # (the smaller run is stopped past 100 calls a character, 3 times what it makes, so a quadratic step fails fast)
-    text = _kinetic_sum(300)
-    small = calls_and_depth(read, text, max_calls=100 * len(text))
-    assert small.error is None, small.error
-    large = calls_and_depth(read, _kinetic_sum(1200), max_calls=6 * small.calls)
-    assert large.calls <= 6 * small.calls, (small.calls, large.calls)
-    assert large.error is None, large.error
+    large = linear_work(read, _kinetic_sum(300), _kinetic_sum(1200))
     assert large.depth <= REFUSAL_DEPTH, large.depth  # a flat sum: no frame per term
     assert sympy.expand(meaning(large.outcome) - 600 * m1 * t1d**2) == 0
     nested = calls_and_depth(read, "{" * 99 + "m_1" + "}" * 99)  # 99 deep: within the limit of 100

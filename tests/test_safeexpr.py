@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import sympy
 
-from helpers import TooMuchWork, Work, calls_and_depth
+from helpers import TooMuchWork, Work, calls_and_depth, linear_work
 from robograde.errors import FormulaError, RobogradeError
 from robograde.safeexpr import Formula, Limits, parse_formula, parse_matrix
 
@@ -246,12 +246,7 @@ def test_5000_term_sum_is_read_converted_and_evaluated_in_linear_work():
     # work counted in calls at 1250 and at 5000 terms: linear work makes about 4 times as many calls
     # at 4 times the size (measured: 3.4, the sympy sum collects into 50 terms), a quadratic step 16
     # (the smaller run is stopped past 100 calls a character, 4 times what it makes, so a quadratic step fails fast)
-    text = _signed_sum(1250)
-    small = calls_and_depth(_read_convert_evaluate, text, max_calls=100 * len(text))
-    assert small.error is None, small.error
-    large = calls_and_depth(_read_convert_evaluate, _signed_sum(5000), max_calls=6 * small.calls)
-    assert large.calls <= 6 * small.calls, (small.calls, large.calls)
-    assert large.error is None, large.error
+    large = linear_work(_read_convert_evaluate, _signed_sum(1250), _signed_sum(5000))
     expr, value = large.outcome
     assert len(expr.args) == 50
     assert value[0] == float(expr.subs({sympy.Symbol(f"x{k}"): 1 for k in range(50)}))

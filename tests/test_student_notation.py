@@ -15,7 +15,7 @@ import pytest
 import sympy
 
 from conftest import PROBLEMS
-from helpers import calls_and_depth
+from helpers import calls_and_depth, linear_work
 from robograde.errors import FormulaError, RobogradeError
 from robograde.names import ENTRY_LIMITS, NameResolver
 from robograde.parse import parse_submission
@@ -547,12 +547,7 @@ def test_5000_term_sum_of_implicit_products_is_read_in_linear_work():
     # work counted in calls at 1250 and at 5000 terms: linear work makes about 4 times as many calls
     # at 4 times the size (measured: 3.7), a quadratic step 16 times as many
     # (the smaller run is stopped past 100 calls a character, 4 times what it makes, so a quadratic step fails fast)
-    text = implicit_sum(1250)
-    small = calls_and_depth(_read_and_convert, text, max_calls=100 * len(text))
-    assert small.error is None, small.error
-    large = calls_and_depth(_read_and_convert, implicit_sum(5000), max_calls=6 * small.calls)
-    assert large.calls <= 6 * small.calls, (small.calls, large.calls)
-    assert large.error is None, large.error
+    large = linear_work(_read_and_convert, implicit_sum(1250), implicit_sum(5000))
     formula, expr = large.outcome
     assert len(expr.args) == 50 and formula.implicit
 
