@@ -60,3 +60,14 @@ def test_a_cartesian_question_of_full_rank_rows_is_answered(tmp_path):
     result = _run(tmp_path, "solve", str(problem))
     assert result.exit_code == 0, result.output
     assert "m₁ + m₂" in result.output  # translating along z0 carries both links: the effective mass is m1 + m2
+
+
+def test_solve_at_every_value_names_the_rows_of_a_question_undefined_everywhere(tmp_path):
+    problem = _problem(tmp_path)
+    values = {"d1": 0.5, "theta2": 0.3, "m1": 1, "m2": 1, "l1": 1, "g": 9.81, "Ixx1": 1, "Iyy1": 1, "Izz1": 1,
+              "Ixx2": 1, "Iyy2": 1, "Izz2": 1}
+    result = _run(tmp_path, "solve", str(problem), *[f"--at={k}={v}" for k, v in values.items()])
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"Error: {problem}: questions[1].rows (question 1): question Mx "
+                                    "(cartesian_mass_matrix) is undefined at these values and at 8 other joint "
+                                    "configurations")

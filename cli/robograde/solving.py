@@ -166,6 +166,29 @@ def parse_values(problem: ProblemSpec, assignments: Mapping[str, str]) -> dict[s
     return out
 
 
+def _undefined_at(robot, q, given: dict) -> EngineError:
+    """The error for a kinematic or Cartesian question undefined at the given values: located in the
+    problem file (its rows) when it is undefined at 8 other joint configurations too (seeded, the same
+    every time; the Jacobian then very likely never has full rank), else a singular configuration."""
+    from .engine.answers import QuestionError
+
+    rng = np.random.default_rng(0)
+    for _ in range(8):
+        moved = dict(given)
+        for j in robot.joints:
+            moved[j.variable] = float(rng.uniform(-math.pi, math.pi)) if j.is_revolute else float(rng.uniform(0.1, 1.0))
+        try:
+            numeric_answer(robot, q, moved)
+            break
+        except EngineError:
+            continue
+    else:
+        return QuestionError(q.index, "rows" if q.rows is not None else "ask",
+                             f"question {q.id} ({q.ask}) is undefined at these values and at 8 other joint "
+                             "configurations: the rows chosen very likely never have full rank; choose other rows")
+    return EngineError(f"question {q.id} is undefined at these values (a singular configuration?)")
+
+
 def solve(
     problem: ProblemSpec,
     question_ids: list[str] | None = None,
@@ -210,10 +233,11 @@ def solve(
             continue
         if q.at is None and q.ask in KINEMATIC_ASKS and not robot.trajectory and needed_symbols(robot, q) <= numeric_values.keys():
             # every value given: kinematic and Cartesian answers by numpy (engine.numeric_kinematics)
+            given = {s.name: float(v) for s, v in numeric_values.items()}
             try:
-                result = numeric_answer(robot, q, {s.name: float(v) for s, v in numeric_values.items()})
+                result = numeric_answer(robot, q, given)
             except EngineError:
-                raise EngineError(f"question {q.id} is undefined at these values (a singular configuration?)") from None
+                raise _undefined_at(robot, q, given) from None
             if result is not None:
                 answer = sp.ImmutableMatrix(result.shape[0], result.shape[1], [sp.Float(float(x), 15) for x in result.ravel()])
                 answers.append((q.id, symmetric_from_upper(answer) if symmetric else answer))
