@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import robograde.batch as batch  # noqa: E402
 from class_factory import PROBLEMS, make_class  # noqa: E402
+from helpers import output_files  # noqa: E402
 
 FILES = [str(ROOT / "problems" / f"{p}.yaml") for p in PROBLEMS]
 
@@ -85,15 +86,6 @@ def _run(klass: Path, out: Path, cache: Path, jobs: int, fresh: bool = True, par
     if done.returncode != 0:
         raise RuntimeError(f"grade --jobs {jobs} failed: {done.stderr.strip()[-2000:]}")
     return {"wall": wall, **json.loads(done.stdout.strip().splitlines()[-1])}
-
-
-def _files(out: Path) -> dict[str, bytes]:
-    found = {}
-    for root, _, names in os.walk(out):
-        for name in names:
-            path = Path(root) / name
-            found[path.relative_to(out).as_posix()] = path.read_bytes()
-    return found
 
 
 def _burn(n: int = 3_000_000) -> int:
@@ -181,7 +173,7 @@ def batch_section(quick: bool) -> dict:
         cold = _run(tmp / "warm", tmp / "out-cold", cache, jobs=2)
         now = _pair(tmp / "class", tmp, cache, "now")  # one of each: a bounded `make bench`
         before = _pair(tmp / "class", tmp, cache, "before", parent_writes=True)
-        one, two = _files(tmp / "out-now-1-0"), _files(tmp / "out-now-2-1")
+        one, two = output_files(tmp / "out-now-1-0"), output_files(tmp / "out-now-2-1")
         differ = sorted(f for f in set(one) | set(two) if one.get(f) != two.get(f))
         resumed = _run(tmp / "class", tmp / "out-now-2-1", cache, jobs=2, fresh=False)
     print(f"  cold cache, {warm} students, 2 jobs: {cold['wall']:6.2f} s")

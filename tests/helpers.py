@@ -1,16 +1,23 @@
-"""Test helpers: exact identity checks, random evaluation points, and work counted in calls."""
+"""Test helpers: exact identity checks, random evaluation points, work counted in calls, LaTeX entries read."""
 
 from __future__ import annotations
 
 import os
 import sys
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
+import pytest
 import sympy as sp
-
 from robograde.engine import is_zero
+from robograde.errors import FormulaError
+from robograde.names import NameResolver
+from robograde.spec import ProblemSpec
+from robograde.texinput import read_latex_entry
+
+PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
 
 
 def assert_identical(actual, expected, what: str = "matrix") -> None:
@@ -128,3 +135,21 @@ def linear_work(fn, small_input, large_input, *, per_char: int = 100, ratio: flo
     assert large.calls <= ratio * small.calls, (small.calls, large.calls)
     assert large.error is None, large.error
     return large
+
+
+@cache
+def problem_resolver(problem_id: str = "craig-6.7-planar-rr") -> NameResolver:
+    """The names of a bundled problem, as a submission's entries are read against them."""
+    return NameResolver(ProblemSpec.from_file(PROBLEMS / f"{problem_id}.yaml"))
+
+
+def read_latex(text: str, names: NameResolver | None = None):
+    """One LaTeX answer entry read against ``names`` (default: Craig 6.7's)."""
+    return read_latex_entry(text, names or problem_resolver(), set())
+
+
+def refused_latex(text: str, names: NameResolver | None = None) -> FormulaError:
+    """The refusal of a LaTeX answer entry (the test fails if it is read)."""
+    with pytest.raises(FormulaError) as err:
+        read_latex(text, names)
+    return err.value

@@ -20,20 +20,17 @@ from functools import cache
 
 import pytest
 import sympy
-
 from conftest import PROBLEMS
+from helpers import problem_resolver as resolver
+from helpers import read_latex as read
+from helpers import refused_latex as refused
 from robograde.errors import FormulaError
 from robograde.names import NameResolver
 from robograde.spec import ProblemSpec
-from robograde.texinput import read_latex_answer, read_latex_entry, translate
+from robograde.texinput import read_latex_answer, translate
 
 CRAIG = "craig-6.7-planar-rr"
 PR = "seed-q2-pr"  # a prismatic joint d1 (a DH offset named d): d_1 is a symbol, never a differential
-
-
-@cache
-def resolver(problem_id: str = CRAIG) -> NameResolver:
-    return NameResolver(ProblemSpec.from_file(PROBLEMS / f"{problem_id}.yaml"))
 
 
 @cache
@@ -45,16 +42,6 @@ def resolver_with(letter: str) -> NameResolver:
     names = NameResolver(ProblemSpec.from_text(text))
     assert letter in names.symbols
     return names
-
-
-def read(text: str, names: NameResolver | None = None):
-    return read_latex_entry(text, names or resolver(), set())
-
-
-def refused(text: str, names: NameResolver | None = None) -> FormulaError:
-    with pytest.raises(FormulaError) as err:
-        read(text, names)
-    return err.value
 
 
 def value(text: str, names: NameResolver | None = None, **values: float) -> float:

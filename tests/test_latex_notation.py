@@ -19,19 +19,16 @@ from functools import cache
 
 import pytest
 import sympy
-
 from conftest import PROBLEMS
+from helpers import problem_resolver as resolver
+from helpers import read_latex as read
+from helpers import refused_latex as refused
 from robograde.errors import FormulaError
 from robograde.names import NameResolver
 from robograde.spec import ProblemSpec
-from robograde.texinput import read_latex_answer, read_latex_entry, translate
+from robograde.texinput import read_latex_answer, translate
 
 CRAIG = "craig-6.7-planar-rr"
-
-
-@cache
-def resolver(problem_id: str = CRAIG) -> NameResolver:
-    return NameResolver(ProblemSpec.from_file(PROBLEMS / f"{problem_id}.yaml"))
 
 
 @cache
@@ -41,16 +38,6 @@ def resolver_with_e() -> NameResolver:
     text = text.replace("  c: {description", "  e: {description").replace("C: c}", "E: e}")
     text = text.replace("c*t**2", "e*t**2")
     return NameResolver(ProblemSpec.from_text(text))
-
-
-def read(text: str, names: NameResolver | None = None):
-    return read_latex_entry(text, names or resolver(), set())
-
-
-def refused(text: str, names: NameResolver | None = None) -> FormulaError:
-    with pytest.raises(FormulaError) as err:
-        read(text, names)
-    return err.value
 
 
 S = resolver().symbols

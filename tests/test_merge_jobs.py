@@ -74,15 +74,21 @@ def test_merge_with_two_jobs_writes_the_bytes_of_one_job(shards, in_parallel, po
     assert [f for f in one if one[f] != two[f]] == []
 
 
-def test_merge_reads_with_all_cores_by_default(shards, monkeypatch, tmp_path):
-    asked = []
+@pytest.fixture
+def asked(monkeypatch):
+    """The jobs each read_run of merge is asked for, in order."""
+    jobs = []
     real = gradebook.read_run
 
     def spy(out, **kwargs):
-        asked.append(kwargs.get("jobs"))
+        jobs.append(kwargs.get("jobs"))
         return real(out, **kwargs)
 
     monkeypatch.setattr(gradebook, "read_run", spy)
+    return jobs
+
+
+def test_merge_reads_with_all_cores_by_default(shards, asked, monkeypatch, tmp_path):
     monkeypatch.setattr(os, "cpu_count", lambda: 5)
     merge_outputs(shards, str(tmp_path / "m"))
     assert asked == [5, 5]
@@ -92,15 +98,7 @@ def merge(*args):
     return CliRunner().invoke(cli, ["merge", *args])
 
 
-def test_merge_command_passes_jobs_to_the_parallel_reading(shards, monkeypatch, tmp_path):
-    asked = []
-    real = gradebook.read_run
-
-    def spy(out, **kwargs):
-        asked.append(kwargs.get("jobs"))
-        return real(out, **kwargs)
-
-    monkeypatch.setattr(gradebook, "read_run", spy)
+def test_merge_command_passes_jobs_to_the_parallel_reading(shards, asked, monkeypatch, tmp_path):
     monkeypatch.setattr(os, "cpu_count", lambda: 7)
     for option, jobs in ((["--jobs", "3"], 3), (["-j", "1"], 1), ([], 7)):
         asked.clear()

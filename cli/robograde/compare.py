@@ -240,8 +240,7 @@ def _compare(
     # Tolerances scale with the reference's typical size. Points where the reference is far larger
     # than typical (near a singular configuration, e.g. of a Cartesian mass matrix) are left out,
     # as undefined points are: there a wrong answer could hide inside the tolerance.
-    with np.errstate(all="ignore"):
-        point_max = np.max(np.abs(np.where(np.isfinite(R), R, 0.0)).reshape(len(R), -1), axis=1)
+    point_max = _largest_at_each_point(R)
     typical = _median(point_max) if len(point_max) else 1.0
     well_posed = point_max <= 1e3 * max(typical, 1e-12)
     scale = max(typical, 1.0)
@@ -332,9 +331,8 @@ def _compare(
         if undecided:
             if type(values) is points.Sample:
                 extra, extra_R = points.audit(values, qref, seed)
-                with np.errstate(all="ignore"):
-                    extra_max = np.max(np.abs(np.where(np.isfinite(extra_R), extra_R, 0.0)).reshape(len(extra_R), -1), axis=1)
-                extra_posed, extra_A = extra_max <= 1e3 * max(typical, 1e-12), _evaluate_answer(rows, extra, len(extra_R))
+                extra_posed = _largest_at_each_point(extra_R) <= 1e3 * max(typical, 1e-12)  # as well_posed
+                extra_A = _evaluate_answer(rows, extra, len(extra_R))
             else:
                 extra, extra_R, extra_posed, extra_A = values, R, well_posed, A
         for r, c in undecided:
@@ -359,6 +357,12 @@ def _compare(
     unique = _unique_mistakes(entries, mistakes)
     feedback += _feedback(entries, unique, status, qref, reveal)
     return Verdict(question.id, status, tuple(entries), method, tuple(unique), tuple(feedback), shape)
+
+
+def _largest_at_each_point(R: np.ndarray) -> np.ndarray:
+    """The largest |entry| of the reference at each point (its undefined entries left out)."""
+    with np.errstate(all="ignore"):
+        return np.max(np.abs(np.where(np.isfinite(R), R, 0.0)).reshape(len(R), -1), axis=1)
 
 
 def _decided(e: EntryVerdict, d) -> EntryVerdict:

@@ -286,14 +286,7 @@ def read(text: object, resolve: Callable | None, limits, implicit: bool, degrees
                 used_implicit = True
             elif kind == _CLOSE or kind == _COMMA:
                 while ops and ops[-1][0]:  # a binary operator or a negation
-                    top = ops.pop()
-                    kind_above = top[1]
-                    if kind_above == "neg" or kind_above == "pow":
-                        emit((kind_above, None, top[3]))
-                    elif out[top[4]][0] == kind_above:
-                        _merge(top, out)
-                    else:
-                        emit((kind_above, top[2], top[3]))
+                    _reduce(ops.pop(), out)
                 if not ops:
                     return None
                 if kind == _COMMA:
@@ -330,13 +323,7 @@ def read(text: object, resolve: Callable | None, limits, implicit: bool, degrees
                         top[3] = col
                         break
                     del ops[-1]
-                    kind_above = top[1]
-                    if kind_above == "neg" or kind_above == "pow":
-                        emit((kind_above, None, top[3]))
-                    elif out[top[4]][0] == kind_above:
-                        _merge(top, out)
-                    else:
-                        emit((kind_above, top[2], top[3]))
+                    _reduce(top, out)
                 else:
                     push_op([prec, op, [flag], col, len(out) - 1] if prec < 4
                             else (4, "pow", None, col, None))
@@ -387,19 +374,26 @@ def read(text: object, resolve: Callable | None, limits, implicit: bool, degrees
     if want_operand:
         return None
     for top in reversed(ops):
-        kind_above = top[1]
         if not top[0]:  # a '(' or a call never closed
             return None
-        if kind_above == "neg" or kind_above == "pow":
-            emit((kind_above, None, top[3]))
-        elif out[top[4]][0] == kind_above:
-            _merge(top, out)
-        else:
-            emit((kind_above, top[2], top[3]))
+        _reduce(top, out)
     return _compile(out, values, literals, resolve, limits, known, meaning, state, used_implicit)
 
 
 _PARENTHESIS = (0, "(", None, None, None)
+
+
+def _reduce(top, out: list) -> None:
+    """Emit the instruction of the operator ``top`` (an entry of ``read``'s operator stack) whose
+    operands are complete: a negation or a power, or a chain of '+ -' or '* /' (merged into its left
+    operand when that is a chain of the same operator, see :func:`_merge`)."""
+    kind = top[1]
+    if kind == "neg" or kind == "pow":
+        out.append((kind, None, top[3]))
+    elif out[top[4]][0] == kind:
+        _merge(top, out)
+    else:
+        out.append((kind, top[2], top[3]))
 
 
 def _merge(entry: list, out: list) -> None:
