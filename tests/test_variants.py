@@ -213,6 +213,18 @@ def test_without_a_student_solve_gives_the_key_in_symbols(varied):
     assert "l1, l2 vary per student" in result.stderr
 
 
+def test_a_solve_that_fails_says_only_its_error(varied):
+    """The note about the key being in symbols is about a key: with no key printed, only the error is said."""
+    data = yaml.safe_load(varied.read_text(encoding="utf-8"))
+    data["questions"].append({"id": "G_at", "ask": "gravity_terms", "at": {"theta1": 0, "theta2": 0, "g": 9.81}})
+    broken = varied.with_name("broken.yaml")
+    broken.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    result = run("solve", str(broken))
+    assert result.exit_code == 2
+    assert "which have no value there" in result.stderr
+    assert "vary per student" not in result.stderr
+
+
 # --------------------------------------------------------------------------- grading a student's version
 
 

@@ -83,20 +83,20 @@ def _secret_file(command):
     )(command)
 
 
-def _version(spec: ProblemSpec, student: str | None, secret_file: str | None) -> ProblemSpec:
-    """The problem to work on: ``student``'s version of a varied problem (said on stderr), else the problem."""
+def _version(spec: ProblemSpec, student: str | None, secret_file: str | None) -> tuple[ProblemSpec, str | None]:
+    """The problem to work on, ``student``'s version of a varied problem or else the problem, and
+    what to say about it on stderr once the work has succeeded (None: nothing)."""
     from .variants import load_secret, variant
 
     if student is None:
-        if spec.variation:
-            names = ", ".join(p.name for p in spec.variation)
-            click.echo(f"note: {names} vary per student; this is the problem in symbols (--student ID gives one "
-                       "student's version)", err=True)
-        return spec
+        if not spec.variation:
+            return spec, None
+        names = ", ".join(p.name for p in spec.variation)
+        return spec, (f"note: {names} vary per student; this is the problem in symbols (--student ID gives one "
+                      "student's version)")
     version = variant(spec, load_secret(secret_file), student)
-    if version.values:
-        click.echo(f"the version of student {printable(version.student)}: {version.label}", err=True)
-    return version.problem
+    said = f"the version of student {printable(version.student)}: {version.label}" if version.values else None
+    return version.problem, said
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -131,11 +131,13 @@ def solve_command(problem, questions, fmt, at, budget, fragment, student, secret
     if is_pack(problem):
         raise InputError(f"{printable(problem)}: {NO_KEY} (a sealed pack holds values at its points, never the answers; "
                          "solve needs the problem file)")
-    spec = _version(ProblemSpec.from_file(problem), student, secret_file)
+    spec, note = _version(ProblemSpec.from_file(problem), student, secret_file)
     try:
         solution = solve(spec, list(questions) or None, parse_values(spec, _assignments(at)), budget=budget)
     except QuestionError as exc:  # a question undefined for its robot (a pose without values...): the problem file's error
         raise exc.located(spec.source) from None
+    if note:  # said only when there is a key to say it about
+        click.echo(note, err=True)
     if fmt == "html":
         from .html import solution_page as render
     else:

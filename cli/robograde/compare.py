@@ -240,7 +240,7 @@ def _compare(
     # Tolerances scale with the reference's typical size. Points where the reference is far larger
     # than typical (near a singular configuration, e.g. of a Cartesian mass matrix) are left out,
     # as undefined points are: there a wrong answer could hide inside the tolerance.
-    point_max = _largest_at_each_point(R)
+    point_max, defined = _sizes(qref, values, R)
     typical = _median(point_max) if len(point_max) else 1.0
     well_posed = point_max <= 1e3 * max(typical, 1e-12)
     scale = max(typical, 1.0)
@@ -252,7 +252,7 @@ def _compare(
     precise: set[tuple[int, int]] = set()
     rounding: set[tuple[int, int]] = set()  # entries whose numbers are lost to rounding: only the exact test can pass them
     # the common case, every point usable for every entry: all entries' tests at once
-    every_point = bool(well_posed.all() and np.isfinite(R).all())
+    every_point = bool(well_posed.all() and defined.all())
     if every_point:
         everywhere, first_k = np.arange(len(R)), np.arange(min(k, len(R)))
         all_defined = np.isfinite(A).all(axis=0)
@@ -311,7 +311,8 @@ def _compare(
                         entries[-1] = _decimal_diagnosis(entries[-1], rows, qref, pr, r, c)
 
     # matrix-level diagnosis; a swap or transposition explains the wrong entries better than per-entry codes
-    matrix_level = matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale)
+    matrix_level = matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale,
+                                   defined=every_point and bool(all_defined.all()))
     if any(m.code in ("entries_swapped", "transposed") for m in matrix_level):
         entries = [replace(e, mistakes=()) if e.verdict != "invalid" else e for e in entries]
     mistakes += matrix_level
@@ -357,6 +358,30 @@ def _compare(
     unique = _unique_mistakes(entries, mistakes)
     feedback += _feedback(entries, unique, status, qref, reveal)
     return Verdict(question.id, status, tuple(entries), method, tuple(unique), tuple(feedback), shape)
+
+
+def _sizes(qref: QuestionReference, values, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the largest |entry| of the reference at each point, its undefined entries left out; at
+    each point, nonzero when every entry is defined there): for a :class:`points.Sample` computed
+    at each point of the pool once (points.at), like the reference's values."""
+    if type(values) is points.Sample:
+        fn = getattr(qref, "_point_sizes", None)
+        if fn is None:
+            evaluate = qref.evaluate
+            fn = qref._point_sizes = lambda v: _sizes_of(evaluate(v))
+        found = points.at(fn, values)
+        return found[:, 0], found[:, 1]
+    found = _sizes_of(R)
+    return found[:, 0], found[:, 1]
+
+
+def _sizes_of(R: np.ndarray) -> np.ndarray:
+    """(points, 2): at each point of ``R`` its largest |entry| (undefined ones left out), and 1.0
+    when every entry is defined there (else 0.0). Point by point, as the pool requires."""
+    out = np.empty((len(R), 2))
+    out[:, 0] = _largest_at_each_point(R)
+    out[:, 1] = np.isfinite(R).reshape(len(R), -1).all(axis=1)
+    return out
 
 
 def _largest_at_each_point(R: np.ndarray) -> np.ndarray:

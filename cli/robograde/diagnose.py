@@ -35,28 +35,33 @@ def close(a: np.ndarray, b: np.ndarray, scale: float) -> np.ndarray:
 
 
 def entry_mistakes(a, b, scale, qref: QuestionReference, r, c, values, idx) -> tuple[str, ...]:
-    """Diagnose one wrong entry from its values at the valid sample points."""
-    b_zero = np.all(np.abs(b) <= ATOL * scale)
-    a_zero = np.all(np.abs(a) <= ATOL * scale)
-    if a_zero and not b_zero:
-        return ("zero_given",)
-    if b_zero:
+    """Diagnose one wrong entry from its values at the valid sample points ``idx`` (``a`` and
+    ``b``: the answer's and the reference's values there). The tests are :func:`close`'s,
+    written out so that the reference's tolerance at each point is computed once."""
+    atol = ATOL * scale
+    abs_b = np.abs(b)
+    if (abs_b <= atol).all():
         return ("nonzero_given",)
-    if np.all(close(a, -b, scale)):
+    if (np.abs(a) <= atol).all():
+        return ("zero_given",)
+    if (np.abs(a + b) <= atol + RTOL * abs_b).all():  # close(a, -b): a - (-b) is a + b exactly
         return ("sign_flipped",)
     with np.errstate(all="ignore"):
         ratio = a / b
-    finite = np.isfinite(ratio) & (np.abs(b) > 1e-6 * scale)
-    if finite.sum() >= 3:
-        k = _median(ratio[finite])
-        if np.all(np.abs(ratio[finite] - k) <= 1e-6 * max(1.0, abs(k))) and abs(k) > 1e-9:
+    finite = np.isfinite(ratio) & (abs_b > 1e-6 * scale)
+    if np.count_nonzero(finite) >= 3:
+        ratios = ratio[finite]
+        k = _median(ratios)
+        if abs(k) > 1e-9 and (np.abs(ratios - k) <= 1e-6 * max(1.0, abs(k))).all():
             return ("constant_factor",)
     terms_fn = qref.terms[r][c]
     if terms_fn is not None:
+        if len(idx) and idx[-1] == len(idx) - 1:  # the first points (the common case): a view, not a copy
+            idx = slice(0, len(idx))
         T = at(terms_fn, values)[idx, 0, :]  # (K, n_terms)
         d = (a - b)[:, None, None]
         # d is -1 (missing), -2 (sign flipped) or +1 (duplicated) times one of the terms: all three at once
-        hit = np.all(close(d, _TERM_FACTORS[:, None] * T[:, None, :], scale), axis=0).any(axis=1)
+        hit = close(d, _TERM_FACTORS[:, None] * T[:, None, :], scale).all(axis=0).any(axis=1)
         for code, found in zip(_TERM_CODES, hit):
             if found:
                 return (code,)
@@ -69,11 +74,13 @@ _TERM_CODES = ("missing_term", "wrong_term_sign", "duplicated_term")
 _TERM_FACTORS = np.array([-1.0, -2.0, 1.0])
 
 
-def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale) -> list[Mistake]:
+def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale,
+                    defined: bool = False) -> list[Mistake]:
+    """Diagnose the answer ``A`` as a whole against ``R`` (both (points, rows, cols)) at its first
+    ``k`` points where both are defined (``defined``: the caller knows both are defined everywhere)."""
     out: list[Mistake] = []
     robot = qref.problem_ref.robot
-    rates = {j.qd.name for j in robot.joints} | {j.qdd.name for j in robot.joints}
-    accels = {j.qdd.name for j in robot.joints}
+    rates, accels = _rate_names(qref.problem_ref)
     if question.ask in ("velocity_terms", "cartesian_velocity_terms") and names_used & accels:
         out.append(Mistake("contains_accelerations", MISTAKES["contains_accelerations"]))
     if question.ask in ("gravity_terms", "cartesian_gravity_terms") and names_used & rates:
@@ -82,12 +89,15 @@ def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values,
         out.append(Mistake("contains_rates", MISTAKES["contains_rates"]))
     if entry_ok.all():
         return out
-    finite = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(R).all(axis=(1, 2))
-    pts = np.flatnonzero(finite)[:k]
-    if len(pts) == 0:
-        return out
-    if pts[-1] == len(pts) - 1:  # the first points, all finite (the common case): views, not copies
-        pts = slice(0, len(pts))
+    if defined:
+        pts = slice(0, min(k, len(A)))
+    else:
+        finite = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(R).all(axis=(1, 2))
+        pts = np.flatnonzero(finite)[:k]
+        if len(pts) == 0:
+            return out
+        if pts[-1] == len(pts) - 1:  # the first points, all finite (the common case): views, not copies
+            pts = slice(0, len(pts))
     Ap, Rp = A[pts], R[pts]
     if question.ask in ("mass_matrix",):
         if not np.all(close(Ap, np.swapaxes(Ap, 1, 2), scale)):
@@ -118,13 +128,41 @@ def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values,
         q_names = {j.variable for j in robot.joints} | rates
         if names_used & q_names:
             out.append(Mistake("not_in_time", MISTAKES["not_in_time"]))
-    for code, detail, fn in qref.alternatives:
-        alt = at(fn, values)[pts]
-        if np.all(np.isfinite(alt)) and np.all(close(Ap, alt, scale)):
-            message = MISTAKES[code] + (f" ({detail})" if detail else "")
-            out.append(Mistake(code, message))
-            break
+    alternatives = qref.alternatives
+    if alternatives:
+        alt = at(_stacked(qref), values)[pts]  # (K, alternatives, rows, cols)
+        fits = np.isfinite(alt).all(axis=(0, 2, 3)) & close(Ap[:, None], alt, scale).all(axis=(0, 2, 3))
+        for (code, detail, _), fit in zip(alternatives, fits):
+            if fit:  # the first that fits, most telling first
+                out.append(Mistake(code, MISTAKES[code] + (f" ({detail})" if detail else "")))
+                break
     return out
+
+
+def _rate_names(pr) -> tuple[frozenset, frozenset]:
+    """(the names of the joint rates and accelerations, of the accelerations) of the problem's robot."""
+    found = getattr(pr, "_rate_names", None)
+    if found is None:
+        joints = pr.robot.joints
+        accels = frozenset(j.qdd.name for j in joints)
+        found = pr._rate_names = (frozenset(j.qd.name for j in joints) | accels, accels)
+    return found
+
+
+def _stacked(qref):
+    """One function of the sample values for all of the question's alternatives (points.at keeps
+    its values at each point of the pool): (points, alternatives, rows, cols)."""
+    found = getattr(qref, "_stacked_alternatives", None)
+    if found is None:
+        fns = [fn for _, _, fn in qref.alternatives]
+        shape = qref.shape
+
+        def found(values):
+            each = [np.asarray(fn(values), dtype=float) for fn in fns]  # (points or 1, rows, cols)
+            n = max(len(x) for x in each)
+            return np.stack([np.broadcast_to(x, (n, *shape)) for x in each], axis=1)
+        qref._stacked_alternatives = found
+    return found
 
 
 def entry_sentence(code: str, entry: EntryVerdict) -> str:

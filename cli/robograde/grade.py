@@ -244,12 +244,14 @@ def grade_submission(
 
 def _answer_seed(answer) -> str:
     """What a question's sample points are drawn from besides the problem: that answer's own entries
-    as read, so no other answer of the document (nor its spacing) moves them."""
+    as written (an answer written as one string: its entries as read) with their white space
+    taken out, so no other answer of the document, nor the answer's spacing, moves them."""
     if answer is None:
         return ""
     if answer.rows is None:
         return answer.text
-    return "\x00".join("\x01".join(str(f) for f in row) for row in answer.rows)
+    texts = answer.texts or tuple(tuple(str(f) for f in row) for row in answer.rows)
+    return "\x00".join("\x01".join("".join(t.split()) for t in row) for row in texts)
 
 
 def _one_submission(problem: ProblemSpec, path, ref: ProblemReference) -> Submission:
