@@ -305,6 +305,43 @@ def test_run_autograder_grades_each_student_in_their_own_version(tmp_path, key_f
     assert sum(t["max_score"] for t in data["tests"]) == points(varied)
 
 
+def test_without_the_submitters_id_a_varied_problem_is_not_graded_and_the_others_are(tmp_path, key_file):
+    """No id to draw a version from: the varied problem scores 0 with the reason (never graded in a
+    version shared by everyone without an id), the problem that does not vary is graded as usual."""
+    varied = varied_craig_problem(tmp_path / "craig-varied.yaml")
+    q1 = PROBLEMS / "seed-q1-one-link.yaml"
+    autograder = tmp_path / "two.zip"
+    build_autograder([varied, q1], autograder, secret=SECRET, student_field="sid")
+    root = lay_out(tmp_path / "autograder", autograder)
+    craig = yaml.safe_dump({**craig_student("correct", ADA), "student": "ada"}, sort_keys=False)
+    submit(root, {"craig.yaml": craig, "q1.yaml": (SOLUTIONS / "seed-q1-one-link.yaml").read_text()},
+           {"users": [{"email": "c@uni.edu", "id": 9, "name": "Cy"}]})  # no sid
+    run_autograder(root, log=lambda line: None)
+    data = results(root)
+    assert data["score"] == points(q1)
+    craig_tests = [t for t in data["tests"] if t["name"].startswith("craig-6.7-planar-rr:")]
+    assert craig_tests and all(t["score"] == 0 for t in craig_tests)
+    assert "whose version" in data["output"]
+    assert all("no sid to draw your version from" in t["output"] for t in craig_tests)
+    assert "variants" not in data["extra_data"] or not data["extra_data"]["variants"]
+
+
+def test_a_file_made_for_the_submitters_login_is_graded_in_that_version(tmp_path, key_file):
+    """Versions handed out under the login (the e-mail's local part), graded by e-mail: the file's
+    student: key is one of the submitter's names in the metadata, so it says which version."""
+    varied = varied_craig_problem(tmp_path / "craig-varied.yaml")
+    autograder = tmp_path / "craig.zip"
+    build_autograder([varied], autograder, secret=SECRET)  # student field: email
+    root = lay_out(tmp_path / "autograder", autograder)
+    doc = {**craig_student("correct", ADA), "student": "ada"}
+    submit(root, {"answers.yaml": yaml.safe_dump(doc, sort_keys=False)},
+           {"users": [{"email": "ada@uni.edu", "id": 7, "name": "Ada Lovelace"}]})
+    run_autograder(root, log=lambda line: None)
+    data = results(root)
+    assert data["score"] == points(varied, answered=doc["answers"])
+    assert data["extra_data"]["variants"] == {"craig-6.7-planar-rr": "l1=1 l2=0.8"}
+
+
 def test_html_output_renders_each_entry_as_read(tmp_path, key_file):
     autograder = tmp_path / "q1.zip"
     build_autograder([SEEDS[0]], autograder, output_format="html")

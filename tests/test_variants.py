@@ -308,6 +308,74 @@ def test_grade_records_each_students_version_in_records_csv_and_summary(varied, 
     assert "the version of student cyd" in by["cyd"]["problems"][CRAIG_ID]["text"]
 
 
+def _class_of(tmp_path: Path, files: dict[str, dict]) -> Path:
+    klass = tmp_path / "class"
+    for rel, doc in files.items():
+        (klass / rel).parent.mkdir(parents=True, exist_ok=True)
+        (klass / rel).write_text(yaml.safe_dump(doc, sort_keys=False))
+    return klass
+
+
+def _own_draw(student: str) -> dict:
+    """A student's numbers by the definition of docs/authoring.md (21-value grid 0.5..1.5 for l1 and l2)."""
+    return {n: 0.5 + 0.05 * expected_index(SECRET, CRAIG_ID, student, n, 21) for n in ("l1", "l2")}
+
+
+def test_a_student_is_graded_in_the_version_their_file_was_made_for_under_another_of_their_names(varied, tmp_path):
+    """The version was handed out under the login (template/seal --student ada write student: "ada");
+    the roster grades the student as S100, whose own draw differs: the file's key, one of the
+    student's own names, says which version they were given."""
+    assert _own_draw("S100") != _own_draw("ada")  # otherwise the test shows nothing
+    doc = {**craig_student("correct", ADA), "student": "ada"}
+    klass = _class_of(tmp_path, {"ada.yaml": doc})
+    roster = tmp_path / "roster.csv"
+    roster.write_text("id,name,login\nS100,Ada Lovelace,ada\n")
+    _, records, _ = grade_and_report([str(varied)], str(klass), str(tmp_path / "out"), roster=str(roster), jobs=1,
+                                     cache_dir=str(tmp_path / "cache"), secret=SECRET)
+    (record,) = records
+    assert record["student"] == "S100"
+    entry = record["problems"][CRAIG_ID]
+    assert entry["variant"]["student"] == "ada" and entry["variant"]["values"] == ADA
+    assert entry["result"]["score"] == 14  # all but Mx (not answered)
+    assert "the version of student ada" in entry["text"]
+    assert record["identity"] == []  # ada is S100's login: no claim to be someone else
+
+
+def test_a_file_naming_another_student_never_chooses_the_version(varied, tmp_path):
+    """cyd hands in ada's file, student: ada and all: cyd is graded in cyd's own version."""
+    assert _own_draw("cyd") != _own_draw("ada")
+    doc = {**craig_student("correct", ADA), "student": "ada"}
+    klass = _class_of(tmp_path, {"cyd/a.yaml": doc})
+    _, records, _ = grade_and_report([str(varied)], str(klass), str(tmp_path / "out"), jobs=1,
+                                     cache_dir=str(tmp_path / "cache"), secret=SECRET)
+    (record,) = records
+    entry = record["problems"][CRAIG_ID]
+    assert entry["variant"]["student"] == "cyd"
+    assert entry["result"]["score"] < 14
+    assert record["identity"] == [{"file": "cyd/a.yaml", "claimed": "ada"}]
+
+
+def test_a_folder_id_in_other_letter_case_is_graded_in_the_version_of_the_files_id(varied, tmp_path):
+    """A folder 'Ada' (as an LMS may name it) holding the file made for 'ada': ada's numbers."""
+    assert _own_draw("Ada") != _own_draw("ada")
+    doc = {**craig_student("correct", ADA), "student": "ada"}
+    klass = _class_of(tmp_path, {"Ada/a.yaml": doc})
+    _, records, _ = grade_and_report([str(varied)], str(klass), str(tmp_path / "out"), jobs=1,
+                                     cache_dir=str(tmp_path / "cache"), secret=SECRET)
+    entry = records[0]["problems"][CRAIG_ID]
+    assert entry["variant"]["values"] == ADA and entry["result"]["score"] == 14
+
+
+def test_a_template_from_a_students_pack_names_that_student_and_version(varied, secret_file, tmp_path):
+    pack = tmp_path / "ada.rgpack"
+    sealed = run("seal", str(varied), "--student", "ada", "--secret-file", str(secret_file), "-o", str(pack))
+    assert sealed.exit_code == 0, sealed.output
+    result = run("template", str(pack))
+    assert result.exit_code == 0
+    assert 'student: "ada"' in result.stdout
+    assert "# The version of student ada: l1=1 l2=0.8" in result.stdout
+
+
 def test_a_problem_that_does_not_vary_keeps_its_gradebook_columns(tmp_path):
     klass = tmp_path / "class"
     (klass / "ada").mkdir(parents=True)

@@ -425,12 +425,20 @@ def grade_student(
     aliases: Iterable[str] = (),
     step: Callable[[], None] | None = None,
     secret: bytes | None = None,
+    unversioned: str | None = None,
 ) -> dict:
     """Grade one student's files against every problem; never raises for bad input.
 
-    A problem that varies per student (``vary:``) is graded in this student's version (of
-    ``student``, the id the class folder or roster gives, never a file's ``student:`` claim),
-    drawn with the course ``secret``; the record says which (``variant`` of the problem's entry).
+    A problem that varies per student (``vary:``) is graded in this student's version, drawn with
+    the course ``secret``; the record says which (``variant`` of the problem's entry). The version
+    is the one the student was handed: drawn from the id their files' ``student:`` key gives, when
+    that key is one of this student's own names (``student``, the id the class folder or roster
+    gives, or one of ``aliases``: a login, an e-mail address, a name), since ``template``,
+    ``variant`` and ``seal`` write the id a version was made for there; otherwise (no key, the
+    template's, or keys naming different ids) from ``student``. A key naming anyone else never
+    chooses the version: a student who hands in another's file is graded in their own.
+    ``unversioned``: why no version can be drawn at all (the submitter is unknown); each varied
+    problem is then not graded, with that reason.
 
     Every read of a file and every grading of a problem runs under ``time_limit``; ``step`` is
     called as each of them starts (a worker tells its parent, which then stops the worker when one
@@ -441,43 +449,19 @@ def grade_student(
     (``identity``).
     """
     names = [file_name(f) for f in files]
-    record = {"student": student, "files": names, "problems": {}, "errors": [], "skipped": [], "identity": []}
     known_as = [student, *aliases]
-    found: dict[str, list] = {}
-    problems, references, versions, broken = _versions(student, problems, references, secret)
+    given, given_refs = problems, references
+    draw = student
+    problems, references, versions, broken = _versions(draw, given, given_refs, secret, unversioned)
+    record, found, named = _read_files(student, files, names, problems, references, known_as, time_limit, step)
+    issued = _issued_id(named, known_as)
+    if versions and issued is not None and issued != draw:
+        others = _versions(issued, given, given_refs, secret, None)
+        if not others[3] and any(others[2][pid].values != v.values for pid, v in versions.items()):
+            draw = issued  # the student was handed this version: grade in it (the files read again, in its symbols)
+            problems, references, versions, broken = others
+            record, found, named = _read_files(student, files, names, problems, references, known_as, time_limit, step)
     resolvers = {pid: r.resolver for pid, r in references.items()}
-    for f, name in zip(files, names):
-        skipped: list = []
-        strays: list = []  # documents that are no submission (a notes.yaml): listed as not graded
-        unsafe = _unsafe_file(f)
-        if unsafe:
-            record["errors"].append({"file": name, "kind": "invalid", "reason": unsafe})
-            record["retry"] = True  # the file changed since the scan: what it is now is for the next run to see
-            continue
-        if step:
-            step()
-        try:
-            with time_budget(time_limit, "reading the submission"):
-                subs = read_submissions(f, problems, others="skip", resolvers=resolvers, name=name, skipped=skipped,
-                                        no_links=isinstance(f, SubmissionFile),
-                                        strays=strays)
-        except (SubmissionError, ResourceLimitError, MemoryError, RecursionError) as exc:
-            if isinstance(exc, (ResourceLimitError, MemoryError)):  # what this student wrote leaves no trace
-                for resolver in resolvers.values():
-                    resolver.forget()
-            record["errors"].append({"file": name, "kind": _kind(exc), "reason": _reason(exc, name)})
-            if "symbolic link" in record["errors"][-1]["reason"] or _kind(exc) == "timeout":
-                record["retry"] = True  # a link met mid-run, or a timeout (load-dependent): graded again next run
-            continue
-        for sub in subs:
-            found.setdefault(sub.problem_id, []).append(sub)
-        record["skipped"] += [_skipped_entry(source, pid, problems) for source, pid in skipped]
-        record["skipped"] += [{"file": source, "problem": None, "suggestion": None, "reason": why} for source, why in strays]
-        claims = sorted({
-            sub.student for sub in subs
-            if sub.student not in (None, TEMPLATE_STUDENT) and not any(_same(sub.student, k) for k in known_as)
-        })
-        record["identity"] += [{"file": name, "claimed": c} for c in claims]
     for pid, problem in problems.items():
         subs = found.get(pid, [])
         if pid in broken:
@@ -510,15 +494,73 @@ def grade_student(
     return record
 
 
-def _versions(student: str, problems: dict[str, ProblemSpec], references: dict[str, ProblemReference], secret: bytes | None):
+def _read_files(student: str, files, names, problems, references, known_as, time_limit, step) -> tuple[dict, dict, list]:
+    """Read ``student``'s files for ``problems`` (each varied one in the version being graded):
+    (the record so far, with its errors, skipped documents and identity claims; the submissions by
+    problem id; the ``student:`` keys the documents give, in reading order)."""
+    record = {"student": student, "files": list(names), "problems": {}, "errors": [], "skipped": [], "identity": []}
+    found: dict[str, list] = {}
+    named: list[str] = []
+    resolvers = {pid: r.resolver for pid, r in references.items()}
+    for f, name in zip(files, names):
+        skipped: list = []
+        strays: list = []  # documents that are no submission (a notes.yaml): listed as not graded
+        unsafe = _unsafe_file(f)
+        if unsafe:
+            record["errors"].append({"file": name, "kind": "invalid", "reason": unsafe})
+            record["retry"] = True  # the file changed since the scan: what it is now is for the next run to see
+            continue
+        if step:
+            step()
+        try:
+            with time_budget(time_limit, "reading the submission"):
+                subs = read_submissions(f, problems, others="skip", resolvers=resolvers, name=name, skipped=skipped,
+                                        no_links=isinstance(f, SubmissionFile),
+                                        strays=strays)
+        except (SubmissionError, ResourceLimitError, MemoryError, RecursionError) as exc:
+            if isinstance(exc, (ResourceLimitError, MemoryError)):  # what this student wrote leaves no trace
+                for resolver in resolvers.values():
+                    resolver.forget()
+            record["errors"].append({"file": name, "kind": _kind(exc), "reason": _reason(exc, name)})
+            if "symbolic link" in record["errors"][-1]["reason"] or _kind(exc) == "timeout":
+                record["retry"] = True  # a link met mid-run, or a timeout (load-dependent): graded again next run
+            continue
+        for sub in subs:
+            found.setdefault(sub.problem_id, []).append(sub)
+            if sub.student not in (None, TEMPLATE_STUDENT):
+                named.append(sub.student)
+        record["skipped"] += [_skipped_entry(source, pid, problems) for source, pid in skipped]
+        record["skipped"] += [{"file": source, "problem": None, "suggestion": None, "reason": why} for source, why in strays]
+        claims = sorted({
+            sub.student for sub in subs
+            if sub.student not in (None, TEMPLATE_STUDENT) and not any(_same(sub.student, k) for k in known_as)
+        })
+        record["identity"] += [{"file": name, "claimed": c} for c in claims]
+    return record, found, named
+
+
+def _issued_id(named: Sequence[str], known_as: Sequence[str]) -> str | None:
+    """The id a student's version was handed out under, as their files' ``student:`` keys give it:
+    the one key (spaces around it dropped) that is one of the student's own names (compared as
+    :func:`_same` compares, ignoring case and spacing); None when no key is, or keys give two."""
+    own = {n.strip() for n in named if any(_same(n, k) for k in known_as)}
+    return own.pop() if len(own) == 1 else None
+
+
+def _versions(student: str, problems: dict[str, ProblemSpec], references: dict[str, ProblemReference], secret: bytes | None,
+              unversioned: str | None = None):
     """This student's problems and references: each varied problem replaced by the student's version
     (its reference specialised from the problem's, see :meth:`ProblemReference.specialise`). Returns
-    (problems, references, variants by problem id, reasons a version could not be made)."""
+    (problems, references, variants by problem id, reasons a version could not be made);
+    ``unversioned`` is that reason for every varied problem (no version is drawn)."""
     if not any(p.variation for p in problems.values()):
         return problems, references, {}, {}
     mine, refs, versions, broken = dict(problems), dict(references), {}, {}
     for pid, problem in problems.items():
         if not problem.variation:
+            continue
+        if unversioned is not None:
+            broken[pid] = unversioned
             continue
         try:
             version = variant(problem, secret, student)
@@ -628,8 +670,8 @@ class RecordStore:
         record["fingerprint"] = self.fingerprints[student]
         record["problem_sha256"] = self.hashes
         for pid, info in self.versions.get(student, {}).items():  # also when the student could not be graded
-            if pid in record["problems"]:
-                record["problems"][pid]["variant"] = info
+            if pid in record["problems"]:  # (a graded record names the version it was graded in itself)
+                record["problems"][pid].setdefault("variant", info)
         text = json.dumps(sign_record(record, self.key), sort_keys=True, indent=1)
         write_atomic(record_path(self.folder, student), text, durable=True)
         return text
@@ -657,6 +699,8 @@ class _Settings:
     secret: bytes | None = field(default=None, repr=False)
     #: the workers write their records themselves with it (None: they send them to the parent)
     store: RecordStore | None = None
+    #: why no version of a varied problem can be drawn (grade_student's ``unversioned``)
+    unversioned: str | None = None
 
 
 def _worker(conn, problems, references, settings: _Settings, parent: int | None = None, clock=None) -> None:
@@ -683,7 +727,7 @@ def _worker(conn, problems, references, settings: _Settings, parent: int | None 
             record = grade_student(
                 student, files, problems, references, render=settings.render,
                 time_limit=settings.time_limit, symbolic_budget=settings.symbolic_budget, aliases=aliases,
-                step=_step_signal(conn, clock), secret=settings.secret,
+                step=_step_signal(conn, clock), secret=settings.secret, unversioned=settings.unversioned,
             )
         except MemoryError:
             record = _failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render)
@@ -1063,6 +1107,7 @@ def grade_class(
     max_bytes: int | None = MAX_BYTES_PER_STUDENT,
     refused: dict[str, str] | None = None,
     secret: bytes | None = None,
+    unversioned: str | None = None,
 ) -> ClassRun:
     """Grade ``students`` into ``out/records`` (see the module docstring); returns what was done.
 
@@ -1075,8 +1120,10 @@ def grade_class(
 
     A problem that varies per student needs the course ``secret``: each student is graded in their
     own version (see :mod:`robograde.variants`), whose digest is part of their fingerprint, and
-    their record says which version it was. References are derived once per problem; each
-    version's is specialised from it (:meth:`ProblemReference.specialise`).
+    their record says which version it was (:func:`grade_student` says which id it is drawn from).
+    References are derived once per problem; each version's is specialised from it
+    (:meth:`ProblemReference.specialise`). ``unversioned``: why no student's version can be drawn
+    (the autograder does not know the submitter): the varied problems are then not graded.
     """
     for problem in problems.values():
         require_secret(problem, secret)
@@ -1095,11 +1142,12 @@ def grade_class(
     for student, files in students:
         others = tuple(sorted({a for a in (aliases or {}).get(student, ()) if a != student}))
         try:
-            versions[student] = variant_infos(problems, student, secret)
+            versions[student] = {} if unversioned is not None else variant_infos(problems, student, secret)
         except RobogradeError as exc:  # a student id no version can be drawn for: graded without, each varied problem invalid
             versions[student] = {}
             refused = {**(refused or {}), student: f"no version of the varied problems for this student id: {_reason(exc)}"}
         token = "".join(f"\x00variant\x00{pid}\x00{v['sha256']}" for pid, v in sorted(versions[student].items()))
+        token += f"\x00unversioned\x00{unversioned}" if unversioned is not None else ""
         try:
             fp, refusal = inspect_files(problems, files, settings_key + token, others, max_files=max_files, max_bytes=max_bytes,
                                         refused=(refused or {}).get(student))
@@ -1157,7 +1205,8 @@ def grade_class(
             _prepare(references[pid].question(q.id))
     warnings += [w for w in cache.warnings if w not in warnings]
 
-    settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget, render, secret, store)
+    settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget, render, secret, store,
+                         unversioned)
     if todo:
         workers = min(jobs or os.cpu_count() or 1, len(todo))
         _Pool(workers, problems, references, settings).run(todo, on_record, problems, on_done)

@@ -299,7 +299,11 @@ def _template_text(problem, student, secret_file) -> str:
     from .spec import ProblemSpec
     from .variants import load_secret, variant
 
-    spec = read_pack(problem).problem if is_pack(problem) else ProblemSpec.from_file(problem)
+    pack = read_pack(problem) if is_pack(problem) else None
+    spec = pack.problem if pack is not None else ProblemSpec.from_file(problem)
+    if pack is not None and pack.variant is not None and student is None:  # sealed for one student: their id and numbers
+        notes = (f"The version of student {pack.variant.student}: {pack.variant.label}",)
+        return template_yaml(spec, student=pack.variant.student, notes=notes)
     if student is not None:
         version = variant(spec, load_secret(secret_file), student)
         notes = (f"The version of student {version.student}: {version.label}",) if version.values else ()

@@ -73,6 +73,9 @@ class Submitter:
 
     student: str | None
     notes: tuple[str, ...] = ()
+    #: the submitter's other names in the metadata (e-mail address and its local part, sid, name):
+    #: a file whose ``student:`` key is one of them was handed out under that id (grade_student)
+    names: tuple[str, ...] = ()
 
     @classmethod
     def from_metadata(cls, path: Path, field: str) -> "Submitter":
@@ -97,9 +100,17 @@ class Submitter:
         notes = []
         if len(users) > 1:
             notes.append(f"a group submission of {len(users)} students, graded as the first of them")
+        names = []
+        for key in ("email", "sid", "name", "id"):
+            value = users[0].get(key)
+            if isinstance(value, (str, int)) and not isinstance(value, bool) and str(value).strip():
+                names.append(str(value).strip())
+                if key == "email" and "@" in str(value):
+                    names.append(str(value).strip().split("@", 1)[0])
+        names = tuple(dict.fromkeys(n for n in names if n != text))
         if not text:
-            return cls(None, (*notes, f"submission_metadata.json gives no {field} for the submitter"))
-        return cls(text, tuple(notes))
+            return cls(None, (*notes, f"submission_metadata.json gives no {field} for the submitter"), names)
+        return cls(text, tuple(notes), names)
 
 
 def _config(root: Path) -> AutograderConfig:
@@ -180,7 +191,10 @@ def run_autograder(root: str | os.PathLike | None = None, *, log=print) -> Path:
         submitter = Submitter.from_metadata(where / "submission_metadata.json", config.student_field)
         notes = list(submitter.notes)
         varied = [pid for pid, p in problems.items() if p.variation]
+        unversioned = None
         if varied and submitter.student is None:
+            unversioned = (f"this problem varies per student, and the submission's metadata gives no "
+                           f"{config.student_field} to draw your version from: not graded; ask your instructor")
             notes.append(f"{', '.join(varied)} {'varies' if len(varied) == 1 else 'vary'} per student and robograde cannot "
                          "tell whose version to grade; ask your instructor")
         student = submitter.student or ANONYMOUS
@@ -192,8 +206,9 @@ def run_autograder(root: str | os.PathLike | None = None, *, log=print) -> Path:
                 folder.mkdir()
             out = Path(tmp) / "out"
             scan = scan_class(folder, student=student)
+            aliases = {**scan.aliases, student: tuple(dict.fromkeys((*scan.aliases.get(student, ()), *submitter.names)))}
             grade_class(problems, scan.students, out, render=render_result, jobs=1, cache_dir=_cache(where), secret=secret,
-                        aliases=scan.aliases, refused=scan.refused, time_limit=config.time_limit, memory_mb=config.memory_mb,
+                        aliases=aliases, refused=scan.refused, unversioned=unversioned, time_limit=config.time_limit, memory_mb=config.memory_mb,
                         max_files=config.max_files, max_bytes=config.max_bytes,
                         manifest={"not_graded": list(scan.not_graded_for([student]))})
             record = read_run(out).records.get(student)
