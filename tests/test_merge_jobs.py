@@ -125,3 +125,17 @@ def test_merge_command_refuses_a_job_count_below_one(shards, tmp_path, jobs):
     assert result.exit_code == 2
     assert "--jobs" in result.output and "Traceback" not in result.output
     assert not (tmp_path / "m").exists()
+
+
+def test_merge_with_fail_under_names_the_students_below_it(shards, tmp_path):
+    """As grade does: the students below the threshold are named, not only counted in the exit status."""
+    import csv
+
+    out = tmp_path / "m"
+    result = CliRunner().invoke(cli, ["merge", *shards, "--out", str(out), "--fail-under", "100%"])
+    assert result.exit_code == 1
+    rows = list(csv.DictReader((out / "grades.csv").read_text(encoding="utf-8").splitlines()))
+    below = sorted(r["student"] for r in rows if float(r["total"]) < float(r["max_total"]))
+    assert 0 < len(below) <= 20  # the generated class has students with mistakes
+    line = next(line for line in result.stderr.splitlines() if " below 100%: " in line)
+    assert sorted(line.split(": ", 1)[1].split(", ")) == below

@@ -566,3 +566,17 @@ def test_sealing_numeric_questions_says_their_numbers_are_in_the_pack(tmp_path):
     assert "wd1_at asks for numbers at a pose (at:): the correct numbers are in the pack" in result.stderr
     plain = run("seal", PROBLEMS / "seed-q1-one-link.yaml", "-o", tmp_path / "plain.rgpack")
     assert plain.exit_code == 0 and "numbers" not in plain.stderr
+
+
+def test_seal_makes_the_folder_of_the_pack(tmp_path):
+    """packs.md seals one pack per student into packs/STUDENT/: the folder need not exist yet."""
+    out = tmp_path / "packs" / "ada-gh" / "q2.rgpack"
+    result = run("seal", PROBLEMS / "seed-q2-pr.yaml", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert out.is_file() and run("template", out).exit_code == 0
+
+
+def test_solve_of_a_pack_that_does_not_exist_says_so(tmp_path):
+    result = run("solve", tmp_path / "hw5.rgpack")
+    assert result.exit_code == 2
+    assert "no such file" in result.stderr and "answer key" not in result.stderr

@@ -527,3 +527,13 @@ def test_sheet_for_a_student_of_a_problem_that_does_not_vary_is_everyones_sheet(
     assert plain.exit_code == student.exit_code == 0
     assert student.stdout == plain.stdout
     assert "nothing in craig-6.7-planar-rr varies per student" in student.stderr
+
+
+def test_a_varied_problems_sheet_without_a_student_says_what_varies_and_draws_the_middle(tmp_path):
+    """craig-6.7-varied: l1 over 0.5..1.5 and l2 over {0.4, 0.6, 0.8}; the sheet in symbols says so and
+    draws l1 = 1 and l2 = 0.6, the middles of those spans (never a length of 1 "for want of a sample")."""
+    text, result = _sheet_md(tmp_path, VARIED)
+    assert result.exit_code == 0, result.output
+    assert "varies per student: 0.5 to 1.5" in text and "varies per student: 0.4 to 0.8" in text
+    assert "`l1 = 1` (varies per student, from 0.5 to 1.5: the middle)" in text
+    assert "`l2 = 0.6` (varies per student, from 0.4 to 0.8: the middle)" in text

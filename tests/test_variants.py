@@ -206,6 +206,18 @@ def test_template_and_solve_of_a_student(varied, secret_file):
     assert sp.simplify(g2 - sp.Rational(4, 5) * m2 * g * sp.cos(theta1 + theta2)) == 0
 
 
+def test_a_students_yaml_key_is_their_complete_submission(varied, secret_file, tmp_path):
+    """keys.md: the YAML key is a complete submission; of a student's version, with their student: key."""
+    key = tmp_path / "ada-key.yaml"
+    solved = run("solve", str(varied), "--format", "yaml", "--student", "ada", "--secret-file", str(secret_file))
+    assert solved.exit_code == 0
+    key.write_text(solved.stdout, encoding="utf-8")
+    assert yaml.safe_load(solved.stdout)["student"] == "ada"
+    checked = run("check", str(varied), str(key), "--secret-file", str(secret_file), "--no-cache")
+    assert checked.exit_code == 0, checked.output
+    assert "the version of student ada: l1=1 l2=0.8" in checked.output
+
+
 def test_without_a_student_solve_gives_the_key_in_symbols(varied):
     result = run("solve", str(varied), "-q", "G", "-f", "json")
     assert result.exit_code == 0

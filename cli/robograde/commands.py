@@ -129,6 +129,8 @@ def solve_command(problem, questions, fmt, at, budget, fragment, student, secret
     from .spec import ProblemSpec
 
     if is_pack(problem):
+        if not os.path.lexists(problem):
+            raise InputError(f"{printable(problem)}: no such file")
         raise InputError(f"{printable(problem)}: {NO_KEY} (a sealed pack holds values at its points, never the answers; "
                          "solve needs the problem file)")
     spec, note = _version(ProblemSpec.from_file(problem), student, secret_file)
@@ -141,8 +143,10 @@ def solve_command(problem, questions, fmt, at, budget, fragment, student, secret
     if fmt == "html":
         from .html import solution_page as render
     else:
+        whose = student.strip() if student else None  # a student's key is that student's complete submission
         render = {"text": solution_text, "latex": functools.partial(solution_latex, fragment=fragment),
-                  "json": solution_json, "yaml": solution_yaml}[fmt]
+                  "json": functools.partial(solution_json, student=whose),
+                  "yaml": functools.partial(solution_yaml, student=whose)}[fmt]
     click.echo(render(solution), nl=False)
 
 
@@ -443,9 +447,17 @@ def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, f
         f"graded {plural(run.graded, 'student')}, reused {run.reused} from the previous run, "
         f"{plural(unusable, 'student')} with unusable files, in {run.seconds:.1f} s; wrote {os.path.join(out, 'grades.csv')}"
     )
+    _exit_if_below(records, layout, threshold, fail_under)
+
+
+def _exit_if_below(records, layout, threshold, fail_under: str | None) -> None:
+    """--fail-under: name the students below it (the first 20) and exit 1, or return."""
+    from .gradebook import plural
+
     below = _below(records, layout, threshold)
     if below:
-        click.echo(f"{plural(len(below), 'student')} below {fail_under}: {', '.join(below[:20])}", err=True)
+        more = f" and {len(below) - 20} more" if len(below) > 20 else ""
+        click.echo(f"{plural(len(below), 'student')} below {fail_under}: {', '.join(below[:20])}{more}", err=True)
         sys.exit(1)
 
 
@@ -469,8 +481,7 @@ def merge_command(outs, into, jobs, junit, fail_under):
     for line in notes + accounting_lines(into):
         click.echo(line, err=True)
     click.echo(f"merged {plural(len(records), 'student')} from {plural(len(outs), 'folder')} into {into}")
-    if _below(records, layout, threshold):
-        sys.exit(1)
+    _exit_if_below(records, layout, threshold, fail_under)
 
 
 @cli.command("export")

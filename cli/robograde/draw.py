@@ -78,7 +78,8 @@ class DrawingValues:
     ``joints``: (variable, value, revolute) for every joint in order (revolute values in
     radians). ``parameters``: (name, value, origin) for every parameter of the DH table or
     the tool point, where origin says where the value comes from: ``"--pose"``,
-    ``"sample midpoint"``, ``"no sample: 1"`` or ``"no sample: 0"``.
+    ``"sample midpoint"``, ``"varies per student: midpoint"`` (the middle of the span of the
+    students' numbers), ``"no sample: 1"`` or ``"no sample: 0"``.
     """
 
     joints: tuple[tuple[str, float, bool], ...]
@@ -174,7 +175,11 @@ def drawing_values(problem: ProblemSpec, assignments: Iterable[str] = ()) -> Dra
             param_values.append((name, given[name], "--pose"))
             continue
         sample = params[name].sample if name in params else None
-        if sample is not None:
+        vary = params[name].vary if name in params else None
+        if vary is not None:  # one number per student: the middle of the span of their numbers
+            low, high = vary.span()
+            param_values.append((name, (low + high) / 2, "varies per student: midpoint"))
+        elif sample is not None:
             param_values.append((name, (sample[0] + sample[1]) / 2, "sample midpoint"))
         elif name in lengths:
             param_values.append((name, 1.0, "no sample: 1"))

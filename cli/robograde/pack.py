@@ -341,6 +341,9 @@ def write_pack(doc: dict, path: str | os.PathLike, *, compress: bool | None = No
     if compress:
         raw = gzip.compress(raw, mtime=0)  # no timestamp: the same pack, byte for byte
     try:
+        folder = os.path.dirname(os.fspath(path))
+        if folder:  # packs/ada/hw4.rgpack: the student's folder is made, as sheet -o makes its folders
+            os.makedirs(folder, exist_ok=True)
         with open(path, "wb") as handle:
             handle.write(raw)
     except OSError as exc:

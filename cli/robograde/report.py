@@ -323,13 +323,14 @@ def _tex_escape(text: str) -> str:
     return tex_escape(text)
 
 
-def solution_data(solution: Solution) -> dict:
-    """The JSON/YAML contract: {"problem": id, "answers": {qid: [[entry, ...], ...]}} (and "at", "notes" when there are)."""
+def solution_data(solution: Solution, student: str | None = None) -> dict:
+    """The JSON/YAML contract: {"problem": id, "answers": {qid: [[entry, ...], ...]}} (and "at", "notes" when there are;
+    "student" for the key of one student's version, so that the key is that student's complete submission)."""
     written = getattr(solution, "decimals", frozenset())
     answers = {}
     for qid, matrix in solution.answers:
         answers[qid] = [[entry_text(matrix[r, c], written) for c in range(matrix.shape[1])] for r in range(matrix.shape[0])]
-    data = {"problem": solution.problem.id, "answers": answers}
+    data = {"problem": solution.problem.id, **({"student": student} if student else {}), "answers": answers}
     if solution.values:
         data["at"] = {k: entry_text(v, written) for k, v in solution.values}
     if getattr(solution, "notes", ()):
@@ -337,12 +338,12 @@ def solution_data(solution: Solution) -> dict:
     return data
 
 
-def solution_json(solution: Solution) -> str:
-    return json.dumps(solution_data(solution), indent=2, ensure_ascii=False) + "\n"
+def solution_json(solution: Solution, student: str | None = None) -> str:
+    return json.dumps(solution_data(solution, student), indent=2, ensure_ascii=False) + "\n"
 
 
-def solution_yaml(solution: Solution) -> str:
-    return yaml.safe_dump(solution_data(solution), sort_keys=False, allow_unicode=True, width=1000)
+def solution_yaml(solution: Solution, student: str | None = None) -> str:
+    return yaml.safe_dump(solution_data(solution, student), sort_keys=False, allow_unicode=True, width=1000)
 
 
 # --------------------------------------------------------------------------- grading results

@@ -155,6 +155,9 @@ def _value_origin(problem: ProblemSpec, name: str, origin: str, *, short: bool =
     if origin == "sample midpoint":
         lo, hi = next(p.sample for p in problem.robot.parameters if p.name == name)
         return f"midpoint of its sample range [{number_text(lo)}, {number_text(hi)}]"
+    if origin.startswith("varies per student"):
+        lo, hi = next(p.vary.span() for p in problem.robot.parameters if p.name == name)
+        return f"varies per student, from {number_text(lo)} to {number_text(hi)}: the middle"
     return f"no sample range: {origin.rsplit(' ', 1)[-1]}"
 
 
@@ -234,7 +237,11 @@ def sheet_blocks(problem: ProblemSpec, values: DrawingValues, version: Variant |
         blocks.append(Heading(2, _pieces(["Parameters"])))
         rows = []
         for p in robot.parameters:
-            sample = f"[{number_text(p.sample[0])}, {number_text(p.sample[1])}]" if p.sample else "—"
+            if p.vary is not None:  # a number of each student's own (their sheet: --student ID)
+                low, high = p.vary.span()
+                sample = f"varies per student: {number_text(low)} to {number_text(high)}"
+            else:
+                sample = f"[{number_text(p.sample[0])}, {number_text(p.sample[1])}]" if p.sample else "—"
             if p.name in drawn:
                 value, origin = drawn[p.name]
                 used = _pieces([Math(_shown(number_text(value))), f" ({_value_origin(problem, p.name, origin, short=True)})"])
