@@ -179,7 +179,8 @@ def test_pack_holds_no_reference_expression(packs, name):
     spec, ref, path = packs(name)
     text = path.read_text()
     doc = json.loads(text)
-    # no robot: no DH table, mass properties, gravity vector, tool point or trajectory formula
+    # no robot: no DH table, mass properties, gravity vector or tool point; of a trajectory only the
+    # joint's function of t that the question states (never its rates, which answers are made of)
     assert not {"links", "gravity", "tool", "joints"} & set(doc), sorted(doc)
     assert all(set(j) <= {"index", "type", "variable", "rate", "acceleration", "range"} for j in doc["symbols"]["joints"])
     assert not re.search(r"\b(sin|cos|tan|sqrt|Symbol|Mul|Add|Pow)\(", text)

@@ -116,8 +116,8 @@ CORPUS = [
     *_all_correct(f"{Q1}/correct-matrix-strings.yaml", ("wd1", "vdc1")),
     *_all_correct(f"{Q1}/correct-row-vector-aliases.yaml", ("wd1", "vdc1")),
     *_all_correct(f"{Q1}/correct-energy-identity.yaml", ("wd1", "vdc1")),
-    (f"{Q1}/mistake-not-in-time.yaml", "wd1", I, ("not_in_time",)),
-    (f"{Q1}/mistake-not-in-time.yaml", "vdc1", I, ("not_in_time",)),
+    (f"{Q1}/mistake-not-in-time.yaml", "wd1", C, ()),  # theta1_ddot is 2c on the trajectory
+    (f"{Q1}/mistake-not-in-time.yaml", "vdc1", P, ("not_in_time", "sign_flipped")),
     (f"{Q1}/mistake-vdc1-in-frame-0.yaml", "wd1", C, ()),
     (f"{Q1}/mistake-vdc1-in-frame-0.yaml", "vdc1", I, ("wrong_frame",)),
     (f"{Q1}/mistake-no-centripetal.yaml", "vdc1", P, ("zero_given",)),

@@ -33,8 +33,9 @@ from .parse import Answer, Unreadable, entry_label
 from .recheck import MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely, lost_to_rounding
 from .reference import REFERENCE_BUDGET, SAMPLES, ProblemReference, QuestionReference
 from .rules import apply_rules
+from .safeexpr import parse_formula
 from .sentences import EntryAsRead, Sentence
-from .spec import Question
+from .spec import TIME, Question
 from .verdicts import MISTAKES, EntryVerdict, Mistake, Verdict
 
 __all__ = [
@@ -229,6 +230,12 @@ def _compare(
                            feedback=(msg, *unread), expected_shape=shape)
 
     pr = qref.problem_ref
+    written = rows  # as read, for what the feedback shows of an entry
+    rows, joints_used = _on_trajectory(rows, pr)
+    if joints_used:
+        moved = [j.variable for j in pr.robot.joints if {j.variable, j.qd.name, j.qdd.name} & set(joints_used)]
+        feedback.append(_TRAJECTORY_NOTE.format(", ".join(joints_used), " and ".join(moved),
+                                                "its" if len(moved) == 1 else "their"))
     k = pr.samples
     seed = _seed(pr.problem.digest or pr.problem.id, question.id, seed_text)
     values, R = _sample(qref, seed, 3 * k)
@@ -272,7 +279,7 @@ def _compare(
                                             message="the correct value is undefined at most sample points"))
                 continue
             undefined = () if every_point and all_defined[r, c] else usable[~np.isfinite(a[usable])]
-            read_as = (texts[r][c], str(rows[r][c])) if getattr(rows[r][c], "implicit", False) else None
+            read_as = (texts[r][c], str(written[r][c])) if getattr(written[r][c], "implicit", False) else None
             if len(undefined):  # undefined where the correct value is defined: wrong, at a named point
                 bad = int(undefined[0])
                 entries.append(EntryVerdict((r, c), "incorrect", mistakes=("undefined",), constant=bool(constant[r, c]),
@@ -311,8 +318,11 @@ def _compare(
                         entries[-1] = _decimal_diagnosis(entries[-1], rows, qref, pr, r, c)
 
     # matrix-level diagnosis; a swap or transposition explains the wrong entries better than per-entry codes
-    matrix_level = matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values, k, scale,
+    # (the names as written: a wrong answer in a prescribed joint's rates is told to substitute the trajectory)
+    matrix_level = matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used | set(joints_used), values, k, scale,
                                    defined=every_point and bool(all_defined.all()))
+    if joints_used and any(m.code == "not_in_time" for m in matrix_level):
+        feedback = [f for f in feedback if not f.startswith("Written in ")]  # the mistake's sentence says it
     if any(m.code in ("entries_swapped", "transposed") for m in matrix_level):
         entries = [replace(e, mistakes=()) if e.verdict != "invalid" else e for e in entries]
     mistakes += matrix_level
@@ -358,6 +368,50 @@ def _compare(
     unique = _unique_mistakes(entries, mistakes)
     feedback += _feedback(entries, unique, status, qref, reveal)
     return Verdict(question.id, status, tuple(entries), method, tuple(unique), tuple(feedback), shape)
+
+
+#: What an answer written in a prescribed joint's q, qd or qdd is told (it is read on the trajectory).
+_TRAJECTORY_NOTE = ("Written in {0}: read on the prescribed trajectory ({1} and {2} rates as functions of t); "
+                    "the question asks for a function of t.")
+
+
+def _on_trajectory(rows, pr) -> tuple[list, list[str]]:
+    """The entries with the prescribed joints' q, qd, qdd replaced by their functions of t (the
+    problem's ``trajectory:``), and the names so replaced, in reading order. On the trajectory
+    theta1_ddot *is* 2*c, so an answer written in it means what the same answer in t means: it is
+    compared, decided exactly and rechecked as that answer (an answer in t is unchanged)."""
+    formulas = _prescribed(pr)
+    if not formulas:
+        return rows, []
+    used = set().union(*(f.names for r in rows for f in r)) & formulas.keys()
+    if not used:
+        return rows, []
+    out = [[f if isinstance(f, Unreadable) or not (f.names & used) else f.substitute({n: formulas[n] for n in f.names & used})
+            for f in r] for r in rows]
+    return out, [n for n in _reading_order(pr) if n in used]
+
+
+def _prescribed(pr) -> dict:
+    """The prescribed joints' q, qd, qdd -> their functions of t as parsed formulas (the problem's
+    trusted trajectory, printed by sympy and read by the whitelist parser); {} when there is none."""
+    found = getattr(pr, "_prescribed", None)
+    if found is None:
+        robot = pr.robot
+        try:
+            if hasattr(robot, "trajectory_substitution"):
+                exprs = {s.name: e for s, e in robot.trajectory_substitution().items()} if robot.trajectory else {}
+            else:  # a sealed pack's robot: the variables' formulas it stores, differentiated here
+                exprs = {}
+                by_name = {j.variable: j for j in robot.joints}
+                for name, text in getattr(robot, "prescribed", ()):
+                    q = parse_formula(text).to_sympy(pr.symbols)
+                    joint = by_name[name]
+                    exprs.update({name: q, joint.qd.name: sp.diff(q, TIME), joint.qdd.name: sp.diff(q, TIME, 2)})
+            found = {name: parse_formula(sp.sstr(e)) for name, e in exprs.items()}
+        except (FormulaError, KeyError, ValueError, TypeError):  # (never for a validated problem) read as written
+            found = {}
+        pr._prescribed = found
+    return found
 
 
 def _sizes(qref: QuestionReference, values, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -275,6 +275,10 @@ def _symbols_data(problem: ProblemSpec) -> dict:
         "joints": [{"index": j.index, "type": j.type, "variable": j.variable, "rate": j.qd.name, "acceleration": j.qdd.name,
                     "range": list(j.range) if j.range is not None else None} for j in robot.joints],
         "trajectory": [name for name, _ in robot.trajectory],
+        # the prescribed joints' variables as functions of t, as the question states them (their rates,
+        # which answers may be made of, are derived when checking): an answer written in them is
+        # read on the trajectory, as the problem file reads it
+        "prescribed": {name: sp.sstr(expr) for name, expr in robot.trajectory},
     }
 
 
@@ -515,7 +519,7 @@ class _Checker:
         for i, pair in enumerate(self.items(info["aliases"], ("problem", "aliases"), most=MAX_ENTRIES)):
             for j, name in enumerate(self.items(pair, ("problem", "aliases", i), length=2)):
                 self.text(name, ("problem", "aliases", i, j), most=MAX_NAME, name=True)
-        sym = self.mapping(doc["symbols"], ("symbols",), ("parameters", "joints", "trajectory"))
+        sym = self.mapping(doc["symbols"], ("symbols",), ("parameters", "joints", "trajectory"), optional=("prescribed",))
         names = []
         for i, p in enumerate(self.items(sym["parameters"], ("symbols", "parameters"), most=MAX_ENTRIES)):
             path = ("symbols", "parameters", i)
@@ -539,6 +543,12 @@ class _Checker:
             self.text(name, ("symbols", "trajectory", i), most=MAX_NAME, name=True)
         if sym["trajectory"]:
             names.append("t")
+        prescribed = sym.get("prescribed", {})
+        if not isinstance(prescribed, dict) or len(prescribed) > MAX_ENTRIES:
+            self.fail(("symbols", "prescribed"), "expected a mapping of joint symbols to formulas of t")
+        for name, text in prescribed.items():
+            self.text(name, ("symbols", "prescribed"), most=MAX_NAME, name=True)
+            self.text(text, ("symbols", "prescribed", name), most=MAX_NAME)
         if len(set(names)) != len(names):
             self.fail(("symbols",), "a symbol named twice")
         pts = self.mapping(doc["points"], ("points",), ("names", "values"))
@@ -703,6 +713,8 @@ class SealedRobot:
     joints: tuple[SealedJoint, ...]
     parameters: tuple[Parameter, ...]
     trajectory: tuple[str, ...] = ()
+    #: the prescribed joints' variables -> their formulas of t, as text (read by the whitelist parser)
+    prescribed: tuple[tuple[str, str], ...] = ()
 
     @property
     def dof(self) -> int:
@@ -831,7 +843,8 @@ class Pack:
             joints.append(SealedJoint(int(j["index"]), str(j["type"]), str(j["variable"]), sp.Symbol(str(j["variable"]), real=True),
                                       sp.Symbol(str(j["rate"]), real=True), sp.Symbol(str(j["acceleration"]), real=True),
                                       tuple(float(x) for x in j["range"]) if j.get("range") is not None else None))
-        robot = SealedRobot(tuple(joints), tuple(parameters), tuple(str(n) for n in sym.get("trajectory", ())))
+        robot = SealedRobot(tuple(joints), tuple(parameters), tuple(str(n) for n in sym.get("trajectory", ())),
+                            tuple((str(n), str(t)) for n, t in sym.get("prescribed", {}).items()))
         symbols = robot.symbols()
         odd = [n for n in symbols if not _NAME.fullmatch(n)]
         if odd or len(symbols) != len(parameters) + 3 * len(joints) + bool(robot.trajectory):
