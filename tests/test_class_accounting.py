@@ -442,3 +442,18 @@ def test_a_copied_file_with_the_same_answers_is_not_a_clash(cache, tmp_path):
     assert result.exit_code == 0, result.output
     assert rows(tmp_path / "out")["ada"]["total"] == "10"
     assert "answered more than once" not in (tmp_path / "out" / "summary.md").read_text()
+
+
+def test_an_answer_given_alike_in_two_files_is_graded_once_and_the_feedback_says_so(cache, tmp_path):
+    """Two spellings that read alike (c12 and cos(theta1 + theta2)) are one answer: graded once, and
+    the student is told which files gave it, so no file passes unmentioned."""
+    klass = tmp_path / "class"
+    g_c12 = [G[0].replace("cos(theta1 + theta2)", "c12"), G[1].replace("cos(theta1 + theta2)", "c12")]
+    assert g_c12 != G  # the two files really are written differently
+    put(klass / "eve" / "a.yaml", doc(M=M, G=G))
+    put(klass / "eve" / "b.yaml", doc(V=V, G=g_c12))
+    result = grade(cache, klass, tmp_path / "out")
+    assert result.exit_code == 0, result.output
+    assert rows(tmp_path / "out")["eve"]["total"] == "10"
+    feedback = next((tmp_path / "out" / "feedback").glob("eve*")).read_text()
+    assert "G is answered alike in eve/a.yaml and eve/b.yaml; graded once." in feedback

@@ -36,7 +36,7 @@ def _variants(gravity) -> list[tuple[str, str, tuple]]:
         for sign, mark in ((1, "+"), (-1, "-")):
             vec = tuple(sign * magnitude if k == axis else sp.Integer(0) for k in range(3))
             if vec not in (g, flipped):
-                out.append(("gravity_direction", f"gravity acts along {mark}{name}0", vec))
+                out.append(("gravity_direction", f"the answer fits gravity along {mark}{name}0", vec))
     return out
 
 
@@ -134,10 +134,10 @@ def test_craig_gravity_mistakes_match_the_potential_energy_closed_form():
     expected = {
         ("gravity_missing", ""): closed_form(zero, zero),
         ("gravity_sign", ""): closed_form(zero, g),
-        ("gravity_direction", "gravity acts along +X0"): closed_form(g, zero),
-        ("gravity_direction", "gravity acts along -X0"): closed_form(-g, zero),
-        ("gravity_direction", "gravity acts along +Z0"): closed_form(zero, zero),
-        ("gravity_direction", "gravity acts along -Z0"): closed_form(zero, zero),
+        ("gravity_direction", "the answer fits gravity along +X0"): closed_form(g, zero),
+        ("gravity_direction", "the answer fits gravity along -X0"): closed_form(-g, zero),
+        ("gravity_direction", "the answer fits gravity along +Z0"): closed_form(zero, zero),
+        ("gravity_direction", "the answer fits gravity along -Z0"): closed_form(zero, zero),
     }
     found = {(code, detail): fn for code, detail, fn in pr.question("G").alternatives if code.startswith("gravity_")}
     assert sorted(found) == sorted(expected)

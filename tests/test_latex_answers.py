@@ -118,6 +118,8 @@ TRANSLATIONS = [
     (r"\mathrm{sgn}(x)", "sign(x)"),
     (r"\cos\theta_1\cos\theta_2", "cos(theta1) cos(theta2)"),
     (r"\sin\theta_2\,\dot\theta_1^2", "sin(theta2) theta1_dot^2"),
+    (r"\sin\theta_2 (\dot\theta_2)^2", "sin(theta2) (theta2_dot)^2"),  # a bracketed rate is no part of an angle
+    (r"\sin\theta_2(\ddot{\theta}_1)", "sin(theta2) (theta1_ddot)"),
     (r"\sin\theta_1\,\theta_2", "sin(theta1) theta2"),
     (r"-{l_1}", "-(l1)"),
     (r"{m_1 + m_2}", "(m1 + m2)"),

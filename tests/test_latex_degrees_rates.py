@@ -111,7 +111,7 @@ AMBIGUOUS = "is the argument of {f} {a} or {b}? Write {f}({a}){r} or {f}({b})"
     (r"\sin 30^\circ \theta_1", r"\theta_1", 15),
     (r"\sin 30^\circ\,\theta_1", r"\theta_1", 16),  # a gap does not end a number argument either
     (r"\sin 30^\circ \dot\theta_1", r"\dot\theta_1", 15),
-    (r"\sin 30^\circ (l_1 + l_2)", "...", 15),
+    (r"\sin 30^\circ (l_1 + l_2)", "(l_1+l_2)", 15),  # the parenthesis is quoted whole
 ])
 def test_an_operand_after_a_degree_argument_is_ambiguous_as_after_any_number(text, rest, column):
     # sin 30° θ1 prints like sin 2θ: is the argument 30° or 30°·θ1 (an angle like 30°·t)?

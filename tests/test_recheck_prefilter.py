@@ -43,10 +43,10 @@ def _bench_reader():
 # -- the oracle: sympy alone ------------------------------------------------------------------
 
 
-def _sympy_value(expr, point):
-    """sympy's 40-digit value of ``expr`` at ``point`` as a complex number, or None when it has none."""
+def _sympy_value(expr, point, digits=40):
+    """sympy's value of ``expr`` at ``point`` (to ``digits`` digits) as a complex number, or None when it has none."""
     try:
-        v = sp.N(expr.xreplace(point), 40)
+        v = sp.N(expr.xreplace(point), digits)
     except (TypeError, ValueError, ZeroDivisionError, ArithmeticError):
         return None
     if not v.is_number or v.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
@@ -59,14 +59,23 @@ def _sympy_value(expr, point):
 
 def _oracle(answer, reference, symbols, values, points, scale, rtol):
     """The recheck's contract, by sympy: at each of the first MAX_POINTS points in turn, None when
-    either side has no real value, False when they differ by more than rtol*max(scale, |b|, 1)."""
+    either side has no real value; "cancels" when a side's values at 40 and at 80 digits differ by
+    more than a quarter of the threshold rtol*max(scale, |b|, 1) (the numbers cannot be trusted);
+    False when they differ by more than the threshold."""
     names = {s.name for s in answer.free_symbols | reference.free_symbols}
     for i in list(points)[:MAX_POINTS]:
-        point = {symbols[n]: sp.Float(repr(float(values[n][i])), 40) for n in names if n in symbols and n in values}
-        a, b = _sympy_value(answer, point), _sympy_value(reference, point)
-        if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
-            return None
-        if abs(a.real - b.real) > rtol * max(scale, abs(b.real), 1.0):
+        found = []
+        for digits in (40, 80):
+            point = {symbols[n]: sp.Float(repr(float(values[n][i])), digits) for n in names if n in symbols and n in values}
+            a, b = _sympy_value(answer, point, digits), _sympy_value(reference, point, digits)
+            if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
+                return None
+            found.append((a.real, b.real))
+        (a40, b40), (a, b) = found
+        threshold = rtol * max(scale, abs(b), 1.0)
+        if abs(a40 - a) > threshold / 4 or abs(b40 - b) > threshold / 4:
+            return "cancels"
+        if abs(a - b) > threshold:
             return False
     return True
 
@@ -186,7 +195,7 @@ def test_recheck_decides_as_sympy_where_double_precision_fails():
     pr, symbols, values, read = _setup()
     x0 = float(values["theta1"][0])
     t0 = repr(x0 + 4e-15)
-    outcomes = {True: 0, False: 0, None: 0}
+    outcomes = {True: 0, False: 0, None: 0, "cancels": 0}
     for (qid, r, c), e in _right_texts().items():
         reference = pr.question(qid).exact[r, c]
         for wrap in HARD + GROSS:

@@ -333,9 +333,10 @@ def _names(items: Sequence[str]) -> str:
 def merge_submissions(subs: Sequence[Submission]) -> tuple[Submission, dict[str, list[str]]]:
     """One submission from a problem's documents in several files (or several documents of one file).
 
-    Questions answered once are taken as they are, and so is a question answered alike in several
-    documents (a copied file); a question answered differently in more than one document is a
-    clash: it becomes invalid, naming every document that answers it, and the rest is graded.
+    Questions answered once are taken as they are, and so is a question answered alike (the same
+    entries as read) in several documents, a copied file, with a note naming them; a question
+    answered differently in more than one document is a clash: it becomes invalid, naming every
+    document that answers it, and the rest is graded.
     Returns the merged submission and the clashes (question id -> sources).
     """
     if len(subs) == 1:
@@ -347,8 +348,13 @@ def merge_submissions(subs: Sequence[Submission]) -> tuple[Submission, dict[str,
     answers, clashes = [], {}
     for qid, given in by_question.items():
         readings = {_reading(a) for _, a in given}
-        if len(given) == 1 or len(readings) == 1:  # one answer, or the same answer twice (a copied file)
+        if len(given) == 1:
             answers.append(given[0][1])
+            continue
+        if len(readings) == 1:  # the same answer as read in several documents (a copied file): graded once, and said
+            first = given[0][1]
+            alike = f"{qid} is answered alike in {_names([s.source or '?' for s, _ in given])}; graded once."
+            answers.append(replace(first, key_note=f"{first.key_note} {alike}" if first.key_note else alike))
             continue
         where = [s.source or "?" for s, _ in given]
         clashes[qid] = where

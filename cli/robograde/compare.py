@@ -30,7 +30,7 @@ from .confirm import confirm_entries
 from .diagnose import ATOL, RTOL, _median, close, entry_mistakes, entry_sentence, matrix_mistakes
 from .errors import FormulaError
 from .parse import Answer, Unreadable, entry_label
-from .recheck import MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely, lost_to_rounding
+from .recheck import CANCELS, MAX_ANSWER_OPS, MAX_REFERENCE_OPS, agrees_precisely, lost_to_rounding
 from .reference import REFERENCE_BUDGET, SAMPLES, ProblemReference, QuestionReference
 from .rules import apply_rules
 from .safeexpr import parse_formula
@@ -293,11 +293,12 @@ def _compare(
                     ok = close_at_k[:, r, c].copy() if every_point else close(a[idx], b[idx], scale)
                 if ok is not None and not ok.all():
                     agreed = _agrees_precisely(rows[r][c], qref, r, c, values, idx[~ok], scale)
-                    if agreed:
+                    if agreed is True:
                         ok[:] = True  # double precision lost it (cancellation); 40 digits agree: on to the exact test
                         precise.add((r, c))
-                    elif agreed is None and _lost_to_rounding(rows[r][c], qref, r, c, values, idx[~ok], scale):
-                        ok[:] = True  # too large for 40 digits, and the gap is within rounding: the exact test decides
+                    elif agreed == CANCELS or (
+                            agreed is None and _lost_to_rounding(rows[r][c], qref, r, c, values, idx[~ok], scale)):
+                        ok[:] = True  # the numbers cannot tell (terms cancel beyond their precision): the exact test decides
                         rounding.add((r, c))
                 if ok is None or ok.all():
                     entry_ok[r, c] = True
@@ -524,8 +525,9 @@ def _confirm(rows, qref: QuestionReference, pr, mask) -> dict:
 
 #: What an entry too large for 40 digits, whose terms cancel beyond double precision, is told when
 #: the exact decision does not settle it.
-LOST_TO_ROUNDING = ("its terms cancel far beyond what double precision can evaluate, and it is too large to "
-                    "evaluate in higher precision or to decide exactly; write it simplified")
+LOST_TO_ROUNDING = ("its terms cancel far beyond what the sample points can be evaluated to (double precision, "
+                    "and 40 digits where the answer is small enough), and it could not be decided exactly; write it "
+                    "simplified")
 
 
 def _lost_to_rounding(formula, qref: QuestionReference, r, c, values, points, scale) -> bool:

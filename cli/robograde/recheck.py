@@ -65,9 +65,9 @@ _RND = mp.round_nearest
 DECIDED = {"double": 0, "40 digits": 0, "sympy": 0}
 
 
-def _value(expr: sp.Expr, point: Mapping[sp.Symbol, sp.Float]) -> complex | None:
+def _value(expr: sp.Expr, point: Mapping[sp.Symbol, sp.Float], digits: int = DIGITS) -> complex | None:
     try:
-        v = sp.N(expr.xreplace(point), DIGITS)
+        v = sp.N(expr.xreplace(point), digits)
     except (TypeError, ValueError, ZeroDivisionError, ArithmeticError):
         return None
     if not v.is_number or v.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
@@ -454,6 +454,11 @@ def _read(x: float) -> tuple:
     return found
 
 
+#: What :func:`agrees_precisely` returns when the values move with the precision they are computed
+#: in (terms cancel beyond 40 digits): no evidence either way, from numbers that cannot be trusted.
+CANCELS = "cancels"
+
+
 def agrees_precisely(
     answer: sp.Expr,
     reference: sp.Expr,
@@ -470,7 +475,9 @@ def agrees_precisely(
     and ``reference`` agree to ``rtol`` (relative to ``scale``) at the first
     MAX_POINTS of ``points`` (indices into the sample ``values``) when evaluated with 40 digits.
     False when they differ there; None when the expressions are too large to re-evaluate or
-    cannot be evaluated at some point (no evidence either way)."""
+    cannot be evaluated at some point (no evidence either way); :data:`CANCELS` when sympy's
+    values at 40 and at 80 digits differ by more than a quarter of the threshold (terms cancel
+    beyond 40 digits: no evidence either way, and the double-precision numbers are none either)."""
     if not len(points) or answer_ops > MAX_ANSWER_OPS or reference_ops > MAX_REFERENCE_OPS:
         return None
     fast_b, double_b, names = _program(reference, True)
@@ -499,15 +506,22 @@ def agrees_precisely(
             outcome = _decide(_fast(fast_a, low, high), _fast(fast_b, low, high), scale, rtol)
             if outcome is not None:
                 DECIDED["40 digits"] += 1
-        if outcome is None:  # the fast evaluations cannot tell: as sympy evaluates it
+        if outcome is None:  # the fast evaluations cannot tell: as sympy evaluates it, at two precisions
             DECIDED["sympy"] += 1
-            point = {symbols[n]: sp.Float(repr(x), DIGITS) for n, x in floats.items()}
             if answer is None:
                 answer = formula.to_sympy(symbols)
-            a, b = _value(answer, point), _value(reference, point)
-            if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
-                return None  # cannot be evaluated there: no evidence either way
-            outcome = abs(a.real - b.real) > rtol * max(scale, abs(b.real), 1.0)
+            found = []
+            for digits in (DIGITS, 2 * DIGITS):
+                point = {symbols[n]: sp.Float(repr(x), digits) for n, x in floats.items()}
+                a, b = _value(answer, point, digits), _value(reference, point, digits)
+                if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
+                    return None  # cannot be evaluated there: no evidence either way
+                found.append((a.real, b.real))
+            (a40, b40), (a80, b80) = found
+            threshold = rtol * max(scale, abs(b80), 1.0)
+            if abs(a40 - a80) > threshold / 4 or abs(b40 - b80) > threshold / 4:
+                return CANCELS  # the value moves with the precision (terms cancel beyond it): no evidence
+            outcome = abs(a80 - b80) > threshold
         if outcome:
             return False
     return True

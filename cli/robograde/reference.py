@@ -387,7 +387,7 @@ class QuestionReference:
                 vec = [sp.Integer(0)] * 3
                 vec[axis] = sign * magnitude
                 if tuple(vec) not in (g, flipped):
-                    directions.append((axis, sign, f"gravity acts along {'+' if sign > 0 else '-'}{'XYZ'[axis]}0"))
+                    directions.append((axis, sign, f"the answer fits gravity along {'+' if sign > 0 else '-'}{'XYZ'[axis]}0"))
         axes = sorted({axis for axis, _, _ in directions})
         # terms: (coefficient, basis); the bases are "answer" (this reference), "G" (G(g)) and the axes 0, 1, 2 (G(e_k))
         if q.ask == "joint_torques":

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from .texcommands import _GREEK, _OPENERS, _SIZES, _TEXT_CMDS
 from .texrates import _Rates
+from .errors import FormulaError
 from .textokens import _fail, _glue, _is
 
 
@@ -91,9 +92,9 @@ class _Functions(_Rates):
                         f"or {tex}({arg}^2)", nxt.col)
         # another function ends a bare argument, and so does a rate after a symbol: a rate is never
         # part of an angle, so \sin\theta_2\dot\theta_1^2 (Craig's s2 qd1^2) is sin(theta2) theta1_dot^2
-        rate = not number and self.is_rate(j)
+        rate = not number and (self.is_rate(j) or self.bracketed_rate(j))
         if self.starts_operand(nxt) and not self.is_function(j) and not rate and (number or not nxt.space):
-            end = self.atom_end(j)
+            end = self.group_end(j) if _is(nxt, "op", "(") else self.atom_end(j)
             rest = self.source(j, end) or "..."
             both = _glue(arg, rest)
             if end > j and self.degree_sign(end) is not None:  # \sin 2\theta^\circ
@@ -102,6 +103,31 @@ class _Functions(_Rates):
             raise _fail(f"is the argument of {tex} {arg} or {both}? Write {tex}({arg}){rest} or "
                         f"{tex}({both})", nxt.col)
         return j
+
+    def bracketed_rate(self, j: int) -> bool:
+        """Whether tokens[j] opens a parenthesis that holds one rate and nothing else, as in
+        \\sin\\theta_2 (\\dot\\theta_2)^2: a rate, bracketed or not, is never part of an angle."""
+        if not _is(self.tok(j), "op", "(") or not _is(self.tok(j + 1), "cmd", "dot", "ddot"):
+            return False
+        try:
+            end = self.skip_variable(j + 1, False)
+        except FormulaError:
+            return False
+        return _is(self.tok(end), "op", ")")
+
+    def group_end(self, j: int) -> int:
+        """Where the parenthesis opened at tokens[j] closes (after its ')'), for messages; the end of
+        the formula when it never does."""
+        depth, k = 0, j
+        while self.tok(k).kind != "end":
+            if _is(self.tok(k), "op", "("):
+                depth += 1
+            elif _is(self.tok(k), "op", ")"):
+                depth -= 1
+                if depth == 0:
+                    return k + 1
+            k += 1
+        return k
 
     def function_power(self, k: int, tex: str) -> tuple[str, int]:
         t = self.tok(k)

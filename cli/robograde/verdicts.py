@@ -49,7 +49,7 @@ MISTAKES: dict[str, str] = {
     "prismatic_rotates": "A prismatic joint adds no angular velocity: its column of J_w is zero.",
     "not_in_time": "The answer should be a function of t: substitute the prescribed trajectory.",
     "symbol_case": "A symbol is written in the wrong letter case.",
-    "undefined": "The answer is undefined (a division by zero, the root or logarithm of a negative number) where the correct value is defined.",
+    "undefined": "The answer is undefined where the correct value is defined (a division by zero, the root or logarithm of a negative number, or a number too large to compute).",
     "number_for_symbol": "A number is typed where the answer should keep a symbol.",
     "close_but_wrong": (
         "The answer is close to the correct value, but not equal to it: at 40 significant digits it differs."
