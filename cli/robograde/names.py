@@ -76,6 +76,7 @@ class NameResolver:
             self._add_q_notation(index, (joint.variable, joint.qd.name, joint.qdd.name))
         self._joint_names = {n for j in robot.joints for n in (j.variable, j.qd.name, j.qdd.name)}
         revolute = {j.index: j.variable for j in robot.joints if j.is_revolute}
+        self._robot_joints = tuple(robot.joints)
         self._shorthand = revolute if len(robot.joints) <= 9 else {}
         self._rates = {j.index: (j.variable, j.qd.name, j.qdd.name)
                        for j in robot.joints if j.is_revolute}
@@ -204,6 +205,21 @@ class NameResolver:
             if index in self._rates:
                 variable, canon = self._rates[index][0], self._rates[index][which]
                 return f"; if you mean the {what} of {variable}, write {canon}"
+        m = re.fullmatch(r"([cs])_?\{?(\d+)\}?", plain)
+        if m and self._robot_joints:  # Craig's shorthand for an angle this problem does not have
+            func, digits = ("cos", "sin")[m.group(1) == "s"], [int(ch) for ch in m.group(2)]
+            joints = {j.index: j for j in self._robot_joints}
+            missing = [d for d in digits if d not in joints]
+            prismatic = [joints[d] for d in digits if d in joints and not joints[d].is_revolute]
+            if missing:
+                return f"; Craig's {m.group(1)}{m.group(2)} means {func}(...) of joint angles, and there is no joint {missing[0]}"
+            if prismatic:
+                j = prismatic[0]
+                return (f"; Craig's {m.group(1)}{m.group(2)} means {func}(...) of joint angles, but joint {j.index} is "
+                        f"prismatic (its variable {j.variable} is a length, not an angle)")
+            if "_" in plain and len(set(digits)) == len(digits):
+                angle = " + ".join(joints[d].variable for d in digits)
+                return f"; for Craig's shorthand write {m.group(1)}{m.group(2)}, which means {func}({angle})"
         for func in _FUNCTIONS:
             rest = name[len(func):].lstrip("_")
             if name.startswith(func) and rest and _FUNCTIONS[func][0] == 1 and self._exact(rest):

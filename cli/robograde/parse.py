@@ -465,6 +465,8 @@ def read_submissions(
             continue
         else:
             known = ", ".join(sorted(problems))
+            if pid is None:  # several problems are graded: the document must say which it answers
+                raise SubmissionError.at(doc_source, ("problem",), f"missing: say which problem this answers, one of: {known}")
             raise SubmissionError.at(doc_source, ("problem",), f"unknown problem {pid!r}; expected one of: {known}")
         digest = hashlib.sha256(repr(doc).encode()).hexdigest()
         resolver = (resolvers or {}).get(problem.id)

@@ -68,6 +68,12 @@ class _Operands(_Pass):
                 sub, k = self.subscript(k)
         if sub is not None and _is(self.tok(k), "op", "_"):
             raise _fail("a symbol has one subscript: write all of it in braces, as in I_{zz2}", self.tok(k).col)
+        digit = self.tok(k)
+        if (sub is None and digit.kind == "num" and digit.text.isdigit() and not digit.space
+                and self.tok(k - 1).kind == "cmd" and self.tok(k - 1).text in _GREEK and base != "pi"):
+            greek = self.tok(k - 1).text  # \theta1 prints as θ1: a subscript meant, or a product?
+            raise _fail(f"'\\{greek}{digit.text}' is ambiguous: write \\{greek}_{digit.text} for the symbol "
+                        f"{base}{digit.text}, or {digit.text}\\{greek} for the product", digit.col)
         name = base + (sub or "") + ("", "_dot", "_ddot")[dots + more]
         self.emit(name, "x", col)
         if _is(self.tok(k), "op", "'"):
