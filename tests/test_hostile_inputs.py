@@ -88,7 +88,7 @@ def test_a_date_where_an_entry_is_expected_makes_only_that_entry_unreadable(tmp_
 
 @pytest.mark.parametrize("line, path, column, phrase", [
     ("notes: " + "1" * 5000, "notes", 8, "an integer of 5,000 digits; at most 100 are allowed"),
-    ("notes: -0x" + "f" * 200, "notes", 8, "an integer of 202 digits"),
+    ("notes: -" + "7" * 200, "notes", 8, "an integer of 200 digits"),  # (a hexadecimal one stays text: no number is built)
     ('notes: !!int "abc"', "notes", 8, "'abc' is not a valid !!int"),
     ('notes: !!float "x"', "notes", 8, "'x' is not a valid !!float"),
     ("notes: !!bool maybe", "notes", 8, "'maybe' is not a valid !!bool"),
@@ -115,8 +115,15 @@ def test_a_huge_integer_inside_an_answer_is_located_at_its_entry(loader, tmp_pat
 
 
 def test_integers_of_ordinary_length_are_still_numbers(loader):
-    data = yamlio.load_yaml("a: " + "9" * 100 + "\nb: 0x1F\nc: 1_000\nd: -7\n", source=None, error=SubmissionError)
-    assert data == {"a": int("9" * 100), "b": 31, "c": 1000, "d": -7}
+    data = yamlio.load_yaml("a: " + "9" * 100 + "\nd: -7\ne: +12\nf: 0\n", source=None, error=SubmissionError)
+    assert data == {"a": int("9" * 100), "d": -7, "e": 12, "f": 0}
+
+
+def test_yamls_other_integer_forms_stay_the_text_written(loader):
+    """YAML 1.1 reads 0x1F as 31, 0755 as 493, 0b101 as 5, 1_000 as 1000 and 12:30 (base 60) as 750;
+    an answer 12:30 is no 750: the text is kept, and read (or refused) as text."""
+    data = yamlio.load_yaml("b: 0x1F\nc: 1_000\no: 0755\nt: 12:30\nz: 0b101\nq: '31'\n", source=None, error=SubmissionError)
+    assert data == {"b": "0x1F", "c": "1_000", "o": "0755", "t": "12:30", "z": "0b101", "q": "31"}
 
 
 # --------------------------------------------------------------------------- 3. exact numbers
@@ -221,20 +228,22 @@ def test_an_answer_of_the_wrong_shape_costs_no_parse_even_when_huge(craig_rr, tm
     assert verdict.feedback == ("Expected a 2x2 mass matrix, got 20000x3.",)
 
 
-def test_an_answer_beyond_the_character_bound_is_invalid_with_its_reason(craig_rr, tmp_path, parse_calls):
-    long = " + ".join(["m1*l1"] * 9_000)  # 71,997 characters; four of them exceed 200,000
+def test_an_entry_beyond_the_answers_character_bound_loses_only_itself(craig_rr, tmp_path, parse_calls):
+    """At most 200,000 characters of an answer's entries are read, in reading order: M[1,1] alone is
+    beyond them (never parsed) and is unreadable; the three right entries after it are read and earn
+    their credit (by hand, Craig 6.7: M12 = M21 = m2 l2^2 + m2 l1 l2 c2, M22 = m2 l2^2)."""
+    long = " + ".join(["m1*l1"] * 30_000)  # 239,997 characters
+    m12 = "m2*l2^2 + m2*l1*l2*cos(theta2)"
     sub = tmp_path / "long.yaml"
     sub.write_text(
         "problem: craig-6.7-planar-rr\nanswers:\n"
-        f'  M: [["{long}", "{long}"], ["{long}", "{long}"]]\n'
-        '  J: [["-l1*sin(theta1) - l2*sin(theta1 + theta2)", "-l2*sin(theta1 + theta2)"],'
-        ' ["l1*cos(theta1) + l2*cos(theta1 + theta2)", "l2*cos(theta1 + theta2)"]]\n'
+        f'  M: [["{long}", "{m12}"], ["{m12}", "m2*l2^2"]]\n'
     )
     result = check_file(craig_rr, sub)
-    m, j = result.results[0].verdict, result.results[4].verdict
-    assert m.status == "invalid"
-    assert f"answers.M: the entries hold {4 * len(long):,} characters in all; at most 200,000 are read per answer" in m.feedback[0]
-    assert j.status == "correct"
+    m = result.results[0]
+    assert m.verdict.status == "partial" and m.score == 3
+    first = m.verdict.entries[0]
+    assert first.verdict == "invalid" and "more than 200,000 characters in all" in first.message
     assert long not in parse_calls
 
 

@@ -523,10 +523,12 @@ def test_check_json_reports_the_student_id_as_written(tmp_path):
 
 
 def test_only_plain_scalars_of_the_top_level_mapping_are_kept_as_written(loader):
-    data = yamlio.load_yaml("student: 0012345\nanswers: {M: 010}\nlist: [007]\n", source=None, error=SpecError)
-    assert isinstance(data, yamlio.Document) and data == {"student": 5349, "answers": {"M": 8}, "list": [7]}
+    data = yamlio.load_yaml("student: 0012345\nanswers: {M: 010, V: 12}\nlist: [007]\n", source=None, error=SpecError)
+    # YAML 1.1's octal (0012345 is 5349) is nobody's meaning: such a number stays the text written
+    assert isinstance(data, yamlio.Document) and data == {"student": "0012345", "answers": {"M": "010", "V": 12},
+                                                           "list": ["007"]}
     assert yamlio.as_written(data, "student") == "0012345"
-    assert yamlio.as_written(data, "answers") == {"M": 8}
+    assert yamlio.as_written(data, "answers") == {"M": "010", "V": 12}
     assert yamlio.as_written(data, "missing") is None
     assert type(data["answers"]) is dict
 

@@ -165,8 +165,9 @@ def _read_answer(qid: str, value: Any, resolver: NameResolver, expected: tuple[i
     entry, M[1,2]) and the other entries are still read; an answer whose layout cannot be read is invalid.
 
     The layout comes first: an answer given as YAML lists whose shape is not ``expected`` (nor the row
-    for an expected column) is not parsed at all, and neither is one whose entries hold more than
-    :data:`MAX_ANSWER_CHARS` characters in all; a string is bounded by the same number of characters.
+    for an expected column) is not parsed at all; of an answer's entries at most
+    :data:`MAX_ANSWER_CHARS` characters are read in all, in reading order (an entry that would go
+    beyond is unreadable, the others are read); a string is bounded by the same number of characters.
     """
     hits: set = set()
 
@@ -214,13 +215,22 @@ def _read_answer(qid: str, value: Any, resolver: NameResolver, expected: tuple[i
                 grid = [[v] for v in value]
             if not _fits(shape, expected):
                 return _unread(qid, value, shape)
-            chars = sum(len(v) if isinstance(v, str) else 8 for r in grid for v in r)
-            if chars > MAX_ANSWER_CHARS:
-                raise FormulaError(
-                    f"answers.{qid}: the entries hold {chars:,} characters in all; at most {MAX_ANSWER_CHARS:,} "
-                    "are read per answer"
-                )
-            rows = [[entry(v, (i, j), shape) for j, v in enumerate(r)] for i, r in enumerate(grid)]
+            # at most MAX_ANSWER_CHARS characters of entries are read per answer, in reading order: an
+            # entry that would go beyond is not read (and loses only itself), the others are
+            budget = MAX_ANSWER_CHARS
+            rows = []
+            for i, r in enumerate(grid):
+                row = []
+                for j, v in enumerate(r):
+                    size = len(v) if isinstance(v, str) else 8
+                    if size > budget:
+                        row.append(Unreadable(_written(v), f"the entries of {qid} hold more than "
+                                              f"{MAX_ANSWER_CHARS:,} characters in all, and this one ({size:,}) goes "
+                                              "beyond them, so it is not read; simplify it"))
+                        continue
+                    budget -= size
+                    row.append(entry(v, (i, j), shape))
+                rows.append(row)
             texts = [[_written(v) for v in r] for r in grid]
         else:
             rows = [[entry(value, (0, 0), (1, 1))]]

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 from dataclasses import dataclass
 from typing import Any, Mapping, Type
 
@@ -54,6 +55,11 @@ class Document(dict):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.written = {}
+
+
+#: An integer as a person writes it: YAML's other integer forms (hexadecimal, octal, binary,
+#: base 60, with underscores) are kept as the text written (``_Checked.construct_bounded_int``).
+_DECIMAL_INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
 
 
 class DateText(str):
@@ -158,6 +164,11 @@ class _Checked:
 
     def construct_bounded_int(self, node):
         text = self.construct_scalar(node)
+        if self._implicit(node) and not _DECIMAL_INT.fullmatch(text):
+            # YAML 1.1 reads 0x1F as 31, 0755 as 493 (octal), 1_000 as 1000 and 12:30 as 750 (base 60):
+            # nobody writing an answer or a problem means those, so the text is kept as written, and
+            # read (or refused, with its own message) as text is where a number or a formula goes
+            return text
         digits = text.lstrip("+-").replace("_", "")
         if len(digits) > self._max_int_chars:
             raise _NodeError(
