@@ -55,3 +55,31 @@ def test_a_document_without_its_problem_key_among_several_problems_says_it_is_mi
     text = "\n".join(p.read_text() for p in (tmp_path / "out").rglob("*.md"))
     assert "problem: missing: say which problem this answers" in text or "missing: say which problem" in result.output + text
     assert "unknown problem None" not in text + result.output
+
+
+def test_a_mistyped_top_level_key_is_told_the_key_it_probably_meant(tmp_path):
+    sub = tmp_path / "a.yaml"
+    sub.write_text("problem: craig-6.7-planar-rr\nanswer:\n  M: 0\n")
+    result = CliRunner().invoke(cli, ["check", str(PROBLEMS / "craig-6.7-planar-rr.yaml"), str(sub), "--no-cache"])
+    assert result.exit_code == 2
+    assert "answer: unknown key; did you mean 'answers'?" in result.stderr
+
+
+def test_a_question_key_with_spaces_around_it_is_read_as_that_question_with_a_note(tmp_path):
+    """' M ' is M: Craig 6.7's M by hand (eq. 6.58), so it scores all 4 points."""
+    m = [["m2*l2^2 + 2*m2*l1*l2*cos(theta2) + (m1+m2)*l1^2", "m2*l2^2 + m2*l1*l2*cos(theta2)"],
+         ["m2*l2^2 + m2*l1*l2*cos(theta2)", "m2*l2^2"]]
+    sub = tmp_path / "a.yaml"
+    sub.write_text(yaml.safe_dump({"problem": "craig-6.7-planar-rr", "answers": {" M ": m}}))
+    result = CliRunner().invoke(cli, ["check", str(PROBLEMS / "craig-6.7-planar-rr.yaml"), str(sub), "--no-cache"])
+    assert "M: mass matrix M(q): correct" in result.output and "4/4" in result.output
+    assert "read as question 'M' (without the spaces around it)" in result.output
+
+
+def test_check_names_a_document_of_the_file_that_answers_another_problem(tmp_path):
+    """No document passes unmentioned: the seed-q2 document of a two-problem file is said to be not checked."""
+    sub = tmp_path / "two.yaml"
+    sub.write_text("problem: craig-6.7-planar-rr\nanswers: {G: [0, 0]}\n---\nproblem: seed-q2-pr\nanswers: {M: 0}\n")
+    result = CliRunner().invoke(cli, ["check", str(PROBLEMS / "craig-6.7-planar-rr.yaml"), str(sub), "--no-cache"])
+    flat = " ".join(result.output.split())
+    assert "(document 2) answers problem 'seed-q2-pr', not 'craig-6.7-planar-rr': not checked here" in flat

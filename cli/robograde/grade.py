@@ -254,15 +254,25 @@ def _answer_seed(answer) -> str:
     return "\x00".join("\x01".join("".join(t.split()) for t in row) for row in texts)
 
 
-def _one_submission(problem: ProblemSpec, path, ref: ProblemReference) -> Submission:
-    submissions = read_submissions(path, {problem.id: problem}, others="skip", resolvers={problem.id: ref.resolver})
+def _one_submission(problem: ProblemSpec, path, ref: ProblemReference) -> tuple[Submission, tuple[str, ...]]:
+    """The file's document for ``problem``, and a note for each of its documents for other problems
+    (not checked here, and said so: no document of the file passes unmentioned)."""
+    skipped: list = []
+    submissions = read_submissions(path, {problem.id: problem}, others="skip", resolvers={problem.id: ref.resolver},
+                                   skipped=skipped)
     if not submissions:
         read_submissions(path, {problem.id: problem})  # raises the error naming the problem the file is for
     if len(submissions) != 1:
         raise SubmissionError.at(
             str(path), ("problem",), f"expected one submission for {problem.id!r}, found {len(submissions)}"
         )
-    return submissions[0]
+    notes = tuple(f"{source} answers problem {pid!r}, not {problem.id!r}: not checked here (check it against "
+                  f"{pid}'s problem file)" for source, pid in skipped)
+    return submissions[0], notes
+
+
+def _with_notes(result: SubmissionResult, notes: tuple[str, ...]) -> SubmissionResult:
+    return replace(result, notes=(*result.notes, *notes)) if notes else result
 
 
 def check_file(
@@ -284,10 +294,11 @@ def check_file(
     if problem.variation:
         require_secret(problem, secret)
         if student is None:  # whose version: the submission says (read against the problem as it is)
-            student = _one_submission(problem, path, ProblemReference(problem, exact={})).student
+            student = _one_submission(problem, path, ProblemReference(problem, exact={}))[0].student
         version = variant(problem, secret, student)
         ref = (reference or ProblemReference(problem)).specialise(version.problem, version.values)
-        return grade_submission(_one_submission(version.problem, path, ref), ref, symbolic_budget=symbolic_budget,
-                                reveal=reveal, variant=version)
+        sub, notes = _one_submission(version.problem, path, ref)
+        return _with_notes(grade_submission(sub, ref, symbolic_budget=symbolic_budget, reveal=reveal, variant=version), notes)
     ref = reference or ProblemReference(problem)
-    return grade_submission(_one_submission(problem, path, ref), ref, symbolic_budget=symbolic_budget, reveal=reveal)
+    sub, notes = _one_submission(problem, path, ref)
+    return _with_notes(grade_submission(sub, ref, symbolic_budget=symbolic_budget, reveal=reveal), notes)

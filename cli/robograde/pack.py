@@ -1048,7 +1048,7 @@ def check_pack(pack: Pack, path, *, student: str | None = None, symbolic_budget:
     from .grade import _one_submission, grade_submission
 
     ref = SealedProblemReference(pack)
-    submission = _one_submission(pack.problem, path, ref)
+    submission, skipped = _one_submission(pack.problem, path, ref)
     if pack.variant is not None:
         for who, where in ((student, "--student"), (submission.student, "the submission's student:")):
             if who is not None and str(who).strip() and str(who).strip() != pack.variant.student and who != TEMPLATE_STUDENT:
@@ -1058,4 +1058,4 @@ def check_pack(pack: Pack, path, *, student: str | None = None, symbolic_budget:
     result = grade_submission(submission, ref, symbolic_budget=symbolic_budget, reveal=False, variant=pack.variant)
     note = (f"checked against the sealed pack {os.path.basename(pack.source)}: compared at the pack's own sample points "
             "(method: numeric); it shows no answers, and is a self-check, not a grade of record")
-    return replace(result, notes=(*result.notes, note))
+    return replace(result, notes=(*result.notes, *skipped, note))

@@ -315,7 +315,8 @@ def parse_submission(
     unknown = [k for k in data if k not in _SUBMISSION_KEYS]
     if unknown:
         raise SubmissionError.at(
-            source, (str(unknown[0]),), f"unknown key (allowed: {', '.join(sorted(_SUBMISSION_KEYS))})"
+            source, (str(unknown[0]),), f"unknown key{_did_you_mean(str(unknown[0]), sorted(_SUBMISSION_KEYS))} "
+            f"(allowed: {', '.join(sorted(_SUBMISSION_KEYS))})"
         )
     pid = data.get("problem", problem.id)
     if not isinstance(pid, str):
@@ -367,18 +368,27 @@ def _squash(key: str) -> str:
     return "".join(ch for ch in key.lower() if ch.isalnum())
 
 
+def _did_you_mean(key: str, allowed: list[str]) -> str:
+    """'; did you mean 'answers'?' for a near miss of an allowed key (answer, Answers), else ''."""
+    folded = {a.casefold(): a for a in allowed}
+    close = difflib.get_close_matches(key.strip().casefold(), list(folded), n=1, cutoff=0.75)
+    return f"; did you mean {folded[close[0]]!r}?" if close else ""
+
+
 def _match_question_keys(problem: ProblemSpec, keys: list[str]) -> dict[str, tuple[str, str | None]]:
     """Answer key -> (question id, note). An exact id wins; otherwise a key equal to exactly one unanswered
-    question's id up to letter case is read as that question, with a note saying so."""
+    question's id up to letter case and the spaces around it is read as that question, with a note saying so."""
     ids = [q.id for q in problem.questions]
     out = {k: (k, None) for k in keys if k in ids}
     taken = {qid for qid, _ in out.values()}
     for k in keys:
         if k in out:
             continue
-        same = [q for q in ids if q.lower() == k.lower() and q not in taken]
-        if len(same) == 1 and sum(1 for other in keys if other.lower() == k.lower() and other not in ids) == 1:
-            out[k] = (same[0], f"the answer was given under {k!r} and read as question {same[0]!r} (question ids are case-sensitive)")
+        near = k.strip().lower()
+        same = [q for q in ids if q.lower() == near and q not in taken]
+        if len(same) == 1 and sum(1 for other in keys if other.strip().lower() == near and other not in ids) == 1:
+            why = "question ids are case-sensitive" if k.strip() == k else "without the spaces around it"
+            out[k] = (same[0], f"the answer was given under {k!r} and read as question {same[0]!r} ({why})")
             taken.add(same[0])
     return out
 
