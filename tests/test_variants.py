@@ -280,7 +280,9 @@ def test_check_without_a_student_is_refused_for_a_varied_problem(varied, secret_
         sub = submission(tmp_path, {"M": ADA_M}, student=student)
         result = run("check", str(varied), str(sub), "--secret-file", str(secret_file))
         assert result.exit_code == 2
-        assert "say whose version it is (--student ID, or student: ID in the submission)" in result.stderr
+        # the submission's student: key is what is missing, and its file is named, not the problem file
+        assert f"Error: {sub}: student: {CRAIG_ID} varies per student, and this file " in result.stderr
+        assert "write your student id there (the one your version was made for), or give --student ID" in result.stderr
 
 
 def test_an_answer_in_the_varied_symbols_is_not_accepted(varied, secret_file, tmp_path):
@@ -289,6 +291,9 @@ def test_an_answer_in_the_varied_symbols_is_not_accepted(varied, secret_file, tm
     result = run("check", str(varied), str(sub), "--secret-file", str(secret_file), "-f", "json")
     entry = json.loads(result.stdout)["questions"][0]["entries"][0]
     assert entry["verdict"] == "invalid" and "'l2' is not a symbol of this problem" in entry["error"]
+    # and it is told its number (ada's l2 = 0.8, by hand above), not another symbol to try
+    assert "in your version of the problem l2 is the number 0.8" in entry["error"]
+    assert "did you mean" not in entry["error"]
 
 
 def _version_values(spec, student):

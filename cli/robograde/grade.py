@@ -34,7 +34,7 @@ from .compare import ProblemReference, Verdict, compare
 from .errors import SubmissionError
 from .parse import Submission, Unreadable, read_submissions
 from .spec import ProblemSpec, Question
-from .variants import Variant, require_secret, variant
+from .variants import TEMPLATE_STUDENT, Variant, require_secret, variant
 
 __all__ = ["QuestionResult", "SubmissionResult", "check_file", "grade_submission"]
 
@@ -295,6 +295,12 @@ def check_file(
         require_secret(problem, secret)
         if student is None:  # whose version: the submission says (read against the problem as it is)
             student = _one_submission(problem, path, ProblemReference(problem, exact={}))[0].student
+            if student is None or not str(student).strip() or str(student).strip() == TEMPLATE_STUDENT:
+                said = "has no student: key" if student is None or not str(student).strip() else \
+                    f"has student: {TEMPLATE_STUDENT}, as the template writes it"
+                raise SubmissionError.at(str(path), ("student",), (
+                    f"{problem.id} varies per student, and this file {said}: write your student id there "
+                    "(the one your version was made for), or give --student ID"))
         version = variant(problem, secret, student)
         ref = (reference or ProblemReference(problem)).specialise(version.problem, version.values)
         sub, notes = _one_submission(version.problem, path, ref)

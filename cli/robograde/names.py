@@ -21,6 +21,7 @@ from __future__ import annotations
 import difflib
 import re
 import unicodedata
+from collections.abc import Sequence
 
 from .errors import FormulaError
 from .safeexpr import _FUNCTIONS, Formula, Limits, meaning, parse_formula
@@ -61,8 +62,11 @@ class NameResolver:
     through a letter-case correction, for the mistake ``symbol_case``.
     """
 
-    def __init__(self, problem: ProblemSpec):
+    def __init__(self, problem: ProblemSpec, fixed: Sequence[tuple[str, object]] = ()):
+        """``fixed``: in a student's version of a varied problem, the varied parameters and their
+        numbers (no symbols there: an answer using one is told its number)."""
         robot = problem.robot
+        self._fixed = {name: value for name, value in fixed}
         self.symbols = robot.symbols()
         self.table: dict[str, str | Formula] = {name: name for name in self.symbols}
         for alias, target in problem.aliases:
@@ -196,6 +200,10 @@ class NameResolver:
 
     def _hint(self, name: str, plain: str, known: list[str]) -> str:
         """What to say after "'x' is not a symbol of this problem" (may be empty)."""
+        if plain in self._fixed:
+            value = self._fixed[plain]
+            return (f"; in your version of the problem {plain} is the number {value} (it varies per student): "
+                    f"write {value} where the formula has {plain}")
         if plain in self._ambiguous:
             rate, accel = self._ambiguous[plain]
             return f"; it is ambiguous (a dot or a double dot?): write {rate} for the rate or {accel} for the acceleration"

@@ -60,7 +60,10 @@ class ProblemReference:
                  base: "ProblemReference | None" = None, values: Sequence[tuple[str, sp.Expr]] = ()):
         self.problem = problem
         self.exact = dict(exact or {})  # precomputed reference matrices by question id (e.g. from a cache)
-        self.resolver = NameResolver(problem)  # shared by every submission, with its memo of parsed entries
+        # shared by every submission, with its memo of parsed entries (a version: its numbers, for messages)
+        from .variants import formula_text
+
+        self.resolver = NameResolver(problem, fixed=[(name, formula_text(v)) for name, v in values])
         self.robot = problem.robot
         self.samples = samples
         self.symbols = self.robot.symbols()
