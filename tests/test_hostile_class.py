@@ -292,7 +292,7 @@ def test_two_entries_naming_one_student_are_refused_never_merged(cache, tmp_path
     plain = grade(cache, klass, tmp_path / "plain")
     assert plain.exit_code == 0, plain.output
     reason = {u["student"]: u["reason"] for u in summary(tmp_path / "plain")["unusable"]}["ann"]
-    assert reason.startswith("ann.json and ann.yaml all name student 'ann'")
+    assert reason.startswith("ann.json and ann.yaml both name student 'ann'")
     assert totals(tmp_path / "plain")["ann"] == 0.0
     # without a roster 'carol smith' and 'carol_smith' are two ids: both graded, reported as look-alikes
     assert ["carol smith", "carol_smith"] in summary(tmp_path / "plain")["lookalike_ids"]
@@ -300,7 +300,7 @@ def test_two_entries_naming_one_student_are_refused_never_merged(cache, tmp_path
     assert with_roster.exit_code == 0, with_roster.output
     assert totals(tmp_path / "roster") == {"S1": 0.0, "S2": FULL}
     reason = {u["student"]: u["reason"] for u in summary(tmp_path / "roster")["unusable"]}["S1"]
-    assert reason.startswith("carol smith/ and carol_smith/ all name student 'S1'") and "rename or merge them" in reason
+    assert reason.startswith("carol smith/ and carol_smith/ both name student 'S1'") and "rename or merge them" in reason
 
 
 def test_nfc_and_nfd_spellings_of_an_id_are_one_student(cache, tmp_path):

@@ -578,3 +578,9 @@ def test_a_numeric_question_with_varied_lengths(tmp_path):
     assert check_numbers(path, numbers, tmp_path, student=one, secret=SECRET).verdict.status == "correct"
     assert check_numbers(path, numbers, tmp_path, student=two, secret=SECRET).verdict.status == "partial"
     assert check_numbers(path, [round(35 * math.sqrt(3), 3), numbers[1]], tmp_path, student=two, secret=SECRET).score == 2
+
+
+def test_an_html_check_says_whose_version_it_is(varied, secret_file, tmp_path):
+    sub = submission(tmp_path, {"M": ADA_M}, student="ada")
+    result = run("check", str(varied), str(sub), "--secret-file", str(secret_file), "-f", "html", "--no-cache")
+    assert "the version of student <code>ada</code>: <code>l1=1 l2=0.8</code>" in result.stdout

@@ -27,6 +27,7 @@ import io
 import json
 import math
 import re
+import textwrap
 from collections import Counter, OrderedDict, defaultdict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -241,8 +242,11 @@ def figures(stat: dict) -> dict:
                 ax.set_xlabel("column")
                 ax.set_ylabel("row")
                 ax.set_title(f"{w['question']}: wrong entries\n(of {w['students']})", fontsize=9)
-            fig.suptitle(f"{stat['problem']}: students with each entry wrong", fontsize=10)
-            _margins(fig, left=0.5, right=0.2, bottom=0.5, top=0.85, wspace=0.9)
+            # wrapped to the figure's width (about 11 characters an inch at 10 points): one narrow
+            # question must not clip its problem's title
+            title = textwrap.wrap(f"{stat['problem']}: students with each entry wrong", max(16, int(width * 11)))
+            fig.suptitle("\n".join(title), fontsize=10)
+            _margins(fig, left=0.5, right=0.2, bottom=0.5, top=0.85 + 0.18 * (len(title) - 1), wspace=0.9)
             figs["entries"] = fig
     return figs
 

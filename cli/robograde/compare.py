@@ -633,7 +633,9 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
     label = {e.index: entry_label(question.id, e.index, qref.shape) for e in entries}
     read_as = [Sentence.of(f"{label[e.index]}: read '{e.read_as[0]}' as '", EntryAsRead(e.index, e.read_as[1]), "'.")
                for e in entries if e.read_as]
-    sampled = [label[e.index] for e in entries if e.verdict == "correct" and e.method == "numeric" and not e.constant]
+    # (a pack decides every entry at its points, and its report says so once: no note per question)
+    sampled = [] if getattr(qref, "sealed", False) else [
+        label[e.index] for e in entries if e.verdict == "correct" and e.method == "numeric" and not e.constant]
     sampled_note = ([f"{', '.join(sampled)}: right at every sample point, but not proven exactly (method: numeric)."]
                     if sampled and len(entries) > 1 else
                     ["Right at every sample point, but not proven exactly (method: numeric)."] if sampled else [])

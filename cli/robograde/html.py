@@ -596,6 +596,10 @@ def result_page(result, *, reference=None, reveal: bool = False) -> str:
     if result.student:
         who.append(f"student: <code>{html_text(result.student)}</code>")
     body.append(f'<p class="note">{html_text(problem.id)}' + ("; " + "; ".join(who) if who else "") + "</p>")
+    variant = getattr(result, "variant", None)
+    if variant is not None and getattr(variant, "label", ""):  # as the text report says it: whose numbers
+        body.append(f'<p class="note">the version of student <code>{html_text(variant.student)}</code>: '
+                    f'<code>{html_text(variant.label)}</code></p>')
     body.append(problem_section(data, rendered))
     for note in result.notes:
         body.append(f'<p class="note">note: {html_text(note)}</p>')

@@ -661,7 +661,7 @@ def _resolve(units: list[_Unit], not_graded: list[dict]) -> tuple[list[_Unit], d
             note = " (names shown alike that differ on disk)"
         else:
             note = ""
-        refused[sid] = (f"{_names(names)} all name student {sid!r}{note}; none is graded until only one of them "
+        refused[sid] = (f"{_names(names)} {'both' if len(names) == 2 else 'all'} name student {sid!r}{note}; none is graded until only one of them "
                         "names this student (rename or merge them)")
         kept += members
     return kept, refused
