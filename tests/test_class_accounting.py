@@ -457,3 +457,26 @@ def test_an_answer_given_alike_in_two_files_is_graded_once_and_the_feedback_says
     assert rows(tmp_path / "out")["eve"]["total"] == "10"
     feedback = next((tmp_path / "out" / "feedback").glob("eve*")).read_text()
     assert "G is answered alike in eve/a.yaml and eve/b.yaml; graded once." in feedback
+
+
+def test_grade_reveal_writes_the_expected_answer_of_a_wrong_entry_and_scores_the_same(cache, tmp_path):
+    """After the deadline: --reveal adds the expected answer to the feedback of a wrong entry (Craig
+    6.7's G[1] by hand, eq. 6.60: m2 l2 g c12 + (m1 + m2) l1 g c1); the scores do not change."""
+    import json
+
+    import sympy as sp
+
+    klass = tmp_path / "class"
+    put(klass / "ann.yaml", doc(M=M, V=V, G=["-(" + G[0] + ")", G[1]]))
+    quiet = grade(cache, klass, tmp_path / "quiet")
+    shown = grade(cache, klass, tmp_path / "shown", "--reveal")
+    assert quiet.exit_code == shown.exit_code == 0, shown.output
+    assert rows(tmp_path / "quiet")["ann"]["total"] == rows(tmp_path / "shown")["ann"]["total"]
+    assert "Expected:" not in next((tmp_path / "quiet" / "feedback").glob("ann*")).read_text()
+    record = json.loads(next((tmp_path / "shown" / "records").glob("ann*.json")).read_text())
+    lines = [f for q in record["problems"][PID]["result"]["questions"] if q["id"] == "G" for f in q["feedback"]]
+    expected = next(line for line in lines if line.startswith("G[1]:")).split(" Expected: ", 1)[1].rstrip(".")
+    g, l1, l2, m1, m2, t1, t2 = sp.symbols("g l1 l2 m1 m2 theta1 theta2")
+    names = {s.name: s for s in (g, l1, l2, m1, m2, t1, t2)}
+    by_hand = m2 * l2 * g * sp.cos(t1 + t2) + (m1 + m2) * l1 * g * sp.cos(t1)
+    assert sp.simplify(sp.sympify(expected, locals=names) - by_hand) == 0  # trusted: robograde's own key

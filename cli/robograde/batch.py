@@ -432,8 +432,10 @@ def grade_student(
     step: Callable[[], None] | None = None,
     secret: bytes | None = None,
     unversioned: str | None = None,
+    reveal: bool = False,
 ) -> dict:
     """Grade one student's files against every problem; never raises for bad input.
+    ``reveal``: the feedback shows the expected answers of wrong entries (of problems that allow it).
 
     A problem that varies per student (``vary:``) is graded in this student's version, drawn with
     the course ``secret``; the record says which (``variant`` of the problem's entry). The version
@@ -481,7 +483,8 @@ def grade_student(
             step()
         try:
             with time_budget(time_limit, f"grading {pid}"):
-                result = grade_submission(sub, references[pid], symbolic_budget=symbolic_budget, variant=versions.get(pid))
+                result = grade_submission(sub, references[pid], symbolic_budget=symbolic_budget, variant=versions.get(pid),
+                                          reveal=reveal)
             entry = {"status": "graded", **render(result)}
         except (ResourceLimitError, MemoryError, RecursionError) as exc:
             if isinstance(exc, (ResourceLimitError, MemoryError)):
@@ -707,6 +710,8 @@ class _Settings:
     store: RecordStore | None = None
     #: why no version of a varied problem can be drawn (grade_student's ``unversioned``)
     unversioned: str | None = None
+    #: the feedback shows the expected answers of wrong entries (grade --reveal)
+    reveal: bool = False
 
 
 def _worker(conn, problems, references, settings: _Settings, parent: int | None = None, clock=None) -> None:
@@ -734,6 +739,7 @@ def _worker(conn, problems, references, settings: _Settings, parent: int | None 
                 student, files, problems, references, render=settings.render,
                 time_limit=settings.time_limit, symbolic_budget=settings.symbolic_budget, aliases=aliases,
                 step=_step_signal(conn, clock), secret=settings.secret, unversioned=settings.unversioned,
+                reveal=settings.reveal,
             )
         except MemoryError:
             record = _failed_record(student, files, problems, "invalid", "used more memory than allowed", settings.render)
@@ -1114,6 +1120,7 @@ def grade_class(
     refused: dict[str, str] | None = None,
     secret: bytes | None = None,
     unversioned: str | None = None,
+    reveal: bool = False,
 ) -> ClassRun:
     """Grade ``students`` into ``out/records`` (see the module docstring); returns what was done.
 
@@ -1142,6 +1149,7 @@ def grade_class(
     key = signing_key()
     warnings = [key.warning] if key.warning else []
     settings_key = f"time {time_limit} memory {memory_mb} symbolic {symbolic_budget} files {max_files} bytes {max_bytes}"
+    settings_key += " reveal" if reveal else ""  # the feedback differs: a reveal run regrades (and back)
     hashes = {pid: p.digest for pid, p in problems.items()}
     plan = []
     versions: dict[str, dict[str, dict]] = {}
@@ -1212,7 +1220,7 @@ def grade_class(
     warnings += [w for w in cache.warnings if w not in warnings]
 
     settings = _Settings(time_limit, memory_mb * 1024 * 1024 if memory_mb else None, symbolic_budget, render, secret, store,
-                         unversioned)
+                         unversioned, reveal)
     if todo:
         workers = min(jobs or os.cpu_count() or 1, len(todo))
         _Pool(workers, problems, references, settings).run(todo, on_record, problems, on_done)

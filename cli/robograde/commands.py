@@ -404,6 +404,9 @@ def _terminate_like_interrupt():
 @click.option("--fail-under", "fail_under", metavar="SCORE", help="Exit 1 if a student's total is below SCORE (points, or N%).")
 @click.option("--shard", metavar="K/N", help="Grade only the K-th of N deterministic shares of the students.")
 @click.option("--student", metavar="ID", help="The submissions folder is this one student's work (e.g. their repository).")
+@click.option("--reveal/--no-reveal", default=False, show_default=True,
+              help="Write the expected answers of wrong entries into the feedback (after the deadline; a problem "
+                   "with reveal: false never shows them). Changing it regrades everyone.")
 @click.option("--fresh", is_flag=True, help="Regrade everything instead of resuming.")
 @click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None, help="Reference cache folder [default: ~/.cache/robograde].")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=60.0, show_default=True, help="Seconds per step: reading one submission file, grading one problem (held within 10%).")
@@ -414,8 +417,8 @@ def _terminate_like_interrupt():
               help="Megabytes of submission files one student may hand in.")
 @_secret_file
 @reports_errors
-def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, fail_under, shard, student, fresh, cache_dir, time_limit,
-                  memory_mb, max_files, max_mb, secret_file):
+def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, fail_under, shard, student, reveal, fresh, cache_dir,
+                  time_limit, memory_mb, max_files, max_mb, secret_file):
     """Grade a class: every student in --submissions against every PROBLEM (files or folders).
 
     Every file under --submissions is graded or listed (summary.md, summary.json and
@@ -433,7 +436,7 @@ def grade_command(problems, submissions, roster, out, jobs, junit, gradescope, f
                 problems, submissions, out, roster=roster, shard=_shard(shard), student=student, junit=junit, gradescope=gradescope,
                 progress_factory=None if _quiet_progress() else _progress,
                 jobs=jobs, fresh=fresh, cache_dir=cache_dir or _default_cache(), time_limit=time_limit, memory_mb=memory_mb,
-                max_files=max_files, max_bytes=int(max_mb * 2**20), secret=load_secret(secret_file),
+                max_files=max_files, max_bytes=int(max_mb * 2**20), secret=load_secret(secret_file), reveal=reveal,
             )
     except KeyboardInterrupt as exc:
         terminated = isinstance(exc, _Terminated)
