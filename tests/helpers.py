@@ -153,3 +153,41 @@ def refused_latex(text: str, names: NameResolver | None = None) -> FormulaError:
     with pytest.raises(FormulaError) as err:
         read_latex(text, names)
     return err.value
+
+
+def sympy_value(expr, point, digits: int = 40):
+    """sympy's value of ``expr`` at ``point`` (to ``digits`` digits) as a complex number, or None when it has none."""
+    try:
+        v = sp.N(expr.xreplace(point), digits)
+    except (TypeError, ValueError, ZeroDivisionError, ArithmeticError):
+        return None
+    if not v.is_number or v.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+        return None
+    try:
+        return complex(v)
+    except (TypeError, ValueError):
+        return None
+
+
+def recheck_oracle(answer, reference, symbols, values, points, scale, rtol, max_points: int):
+    """The 40-digit recheck's contract, by sympy alone, written out for tests: at each of the first
+    ``max_points`` points in turn, None when either side has no real value; "cancels" when a side's
+    values at 40 and at 80 digits differ by more than a quarter of the threshold
+    rtol*max(scale, |b|, 1) (the numbers cannot be trusted); False when they differ by more than
+    the threshold; True when no point says otherwise."""
+    names = {s.name for s in answer.free_symbols | reference.free_symbols}
+    for i in list(points)[:max_points]:
+        found = []
+        for digits in (40, 80):
+            point = {symbols[n]: sp.Float(repr(float(values[n][i])), digits) for n in names if n in symbols and n in values}
+            a, b = sympy_value(answer, point, digits), sympy_value(reference, point, digits)
+            if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
+                return None
+            found.append((a.real, b.real))
+        (a40, b40), (a, b) = found
+        threshold = rtol * max(scale, abs(b), 1.0)
+        if abs(a40 - a) > threshold / 4 or abs(b40 - b) > threshold / 4:
+            return "cancels"
+        if abs(a - b) > threshold:
+            return False
+    return True

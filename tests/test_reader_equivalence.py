@@ -265,19 +265,11 @@ def test_constants_fold_to_the_float_numpy_computes_and_refuse_overflow_alike():
 
 
 def _sympy_agrees(answer, reference, symbols, values, points, scale, rtol):
-    """The 40-digit test as sympy alone decides it: substitute 40-digit Floats, evalf to 40 digits."""
-    import sympy as sp
-    from robograde.recheck import MAX_POINTS, _value
+    """The 40-digit test as sympy alone decides it (tests/helpers.recheck_oracle)."""
+    from helpers import recheck_oracle
+    from robograde.recheck import MAX_POINTS
 
-    names = {s.name for s in answer.free_symbols | reference.free_symbols}
-    for i in list(points)[:MAX_POINTS]:
-        point = {symbols[n]: sp.Float(repr(float(values[n][i])), 40) for n in names if n in symbols}
-        a, b = _value(answer, point), _value(reference, point)
-        if a is None or b is None or abs(a.imag) > 1e-30 or abs(b.imag) > 1e-30:
-            return None
-        if abs(a.real - b.real) > rtol * max(scale, abs(b.real), 1.0):
-            return False
-    return True
+    return recheck_oracle(answer, reference, symbols, values, points, scale, rtol, MAX_POINTS)
 
 
 def test_the_compiled_40_digit_recheck_decides_as_sympys_evaluation():
