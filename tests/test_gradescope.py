@@ -326,20 +326,35 @@ def test_without_the_submitters_id_a_varied_problem_is_not_graded_and_the_others
     assert "variants" not in data["extra_data"] or not data["extra_data"]["variants"]
 
 
-def test_a_file_made_for_the_submitters_login_is_graded_in_that_version(tmp_path, key_file):
-    """Versions handed out under the login (the e-mail's local part), graded by e-mail: the file's
-    student: key is one of the submitter's names in the metadata, so it says which version."""
+def test_a_file_made_for_the_submitters_sid_is_graded_in_that_version(tmp_path, key_file):
+    """Versions handed out under the roster's student id (sid), graded by e-mail: the file's student:
+    key is the submitter's sid in the metadata, so it says which version (ada's, by hand)."""
     varied = varied_craig_problem(tmp_path / "craig-varied.yaml")
     autograder = tmp_path / "craig.zip"
     build_autograder([varied], autograder, secret=SECRET)  # student field: email
     root = lay_out(tmp_path / "autograder", autograder)
     doc = {**craig_student("correct", ADA), "student": "ada"}
     submit(root, {"answers.yaml": yaml.safe_dump(doc, sort_keys=False)},
-           {"users": [{"email": "ada@uni.edu", "id": 7, "name": "Ada Lovelace"}]})
+           {"users": [{"email": "a.lovelace@uni.edu", "id": 7, "name": "Ada Lovelace", "sid": "ada"}]})
     run_autograder(root, log=lambda line: None)
     data = results(root)
     assert data["score"] == points(varied, answered=doc["answers"])
     assert data["extra_data"]["variants"] == {"craig-6.7-planar-rr": "l1=1 l2=0.8"}
+
+
+def test_neither_the_metadata_name_nor_an_e_mail_local_part_chooses_a_version(tmp_path, key_file):
+    """A name a student may edit, and ada@gmail.com's 'ada' (another student's login elsewhere), are not
+    the submitter's ids: a file saying student: ada is graded in the submitter's own version."""
+    varied = varied_craig_problem(tmp_path / "craig-varied.yaml")
+    autograder = tmp_path / "craig.zip"
+    build_autograder([varied], autograder, secret=SECRET)
+    root = lay_out(tmp_path / "autograder", autograder)
+    doc = {**craig_student("correct", ADA), "student": "ada"}
+    for user in ({"email": "ada@gmail.com", "id": 8}, {"email": "x@uni.edu", "id": 9, "name": "ada"}):
+        submit(root, {"answers.yaml": yaml.safe_dump(doc, sort_keys=False)}, {"users": [user]})
+        run_autograder(root, log=lambda line: None)
+        data = results(root)
+        assert data["score"] < points(varied, answered=doc["answers"])
 
 
 def test_html_output_renders_each_entry_as_read(tmp_path, key_file):

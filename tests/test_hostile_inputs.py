@@ -122,8 +122,10 @@ def test_integers_of_ordinary_length_are_still_numbers(loader):
 def test_yamls_other_integer_forms_stay_the_text_written(loader):
     """YAML 1.1 reads 0x1F as 31, 0755 as 493, 0b101 as 5, 1_000 as 1000 and 12:30 (base 60) as 750;
     an answer 12:30 is no 750: the text is kept, and read (or refused) as text."""
-    data = yamlio.load_yaml("b: 0x1F\nc: 1_000\no: 0755\nt: 12:30\nz: 0b101\nq: '31'\n", source=None, error=SubmissionError)
-    assert data == {"b": "0x1F", "c": "1_000", "o": "0755", "t": "12:30", "z": "0b101", "q": "31"}
+    data = yamlio.load_yaml("b: 0x1F\nc: 1_000\no: 0755\nt: 12:30\nz: 0b101\nq: '31'\n"
+                            "f: 1:30.5\ng: 1_000.5\nh: 1.5\nk: -2.5e-3\n", source=None, error=SubmissionError)
+    assert data == {"b": "0x1F", "c": "1_000", "o": "0755", "t": "12:30", "z": "0b101", "q": "31",
+                    "f": "1:30.5", "g": "1_000.5", "h": 1.5, "k": -0.0025}
 
 
 # --------------------------------------------------------------------------- 3. exact numbers

@@ -75,3 +75,19 @@ def test_a_pack_reads_an_answer_in_the_rates_on_the_trajectory_too(tmp_path):
         assert by_pack.exit_code == by_file.exit_code == code
         scores = [[q["score"] for q in yaml.safe_load(r.stdout)["questions"]] for r in (by_pack, by_file)]
         assert scores[0] == scores[1]
+
+
+def test_a_pack_of_a_long_trajectory_checks_as_its_problem_does(tmp_path):
+    """A trajectory that prints longer than a name (here with long coefficients): the pack keeps it whole."""
+    data = yaml.safe_load(Q1.read_text())
+    data["trajectory"] = {"theta1": "123456789*b*t/987654321 + 135791113*c*t**2/246810121 + 1234567*b*c*t/7654321"
+                                    " + 2468013579*c**2*t/1357924680"}
+    problem = tmp_path / "long.yaml"
+    problem.write_text(yaml.safe_dump(data, sort_keys=False))
+    pack = tmp_path / "long.rgpack"
+    sealed = CliRunner().invoke(cli, ["seal", str(problem), "-o", str(pack)], prog_name="robograde")
+    assert sealed.exit_code == 0, sealed.output
+    path = _file(tmp_path, IN_RATES)
+    by_pack = CliRunner().invoke(cli, ["check", str(pack), str(path), "--no-cache"], prog_name="robograde")
+    by_file = CliRunner().invoke(cli, ["check", str(problem), str(path), "--no-cache"], prog_name="robograde")
+    assert by_pack.exit_code == by_file.exit_code == 0, by_pack.output  # right on the trajectory, however long

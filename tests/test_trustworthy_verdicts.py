@@ -100,7 +100,7 @@ def test_the_exact_difference_is_shown_when_the_proof_finds_it():
     G = entry(pendulum(**OFFSET), "G", ["m1*g*lc*cos(theta1 + pi/6) + 1e-10"])
     (e,) = G.verdict.entries
     assert e.detail == "the correct value + 1/10000000000"
-    assert "exactly the correct value + 1/10000000000" in G.verdict.feedback[0]
+    assert "exactly it is the correct value + 1/10000000000" in G.verdict.feedback[0]
 
 
 def test_a_heavy_correct_entry_does_not_spare_a_later_wrong_one():

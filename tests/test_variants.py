@@ -14,6 +14,7 @@ import json
 import math
 import subprocess
 import sys
+import unicodedata
 from pathlib import Path
 
 import pytest
@@ -67,7 +68,9 @@ def no_secret_in_environment(monkeypatch):
 
 
 def expected_index(secret: bytes, problem: str, student: str, name: str, count: int) -> int:
-    """The draw of docs/authoring.md, written out again here."""
+    """The draw of docs/authoring.md, written out again here (the id in NFC, case-folded, its white
+    space runs as one space and none around it)."""
+    student = " ".join(unicodedata.normalize("NFC", student).casefold().split())
     message = b"robograde-variant/1" + b"\x00" + problem.encode() + b"\x00" + student.encode() + b"\x00" + name.encode()
     return int.from_bytes(hmac.new(secret, message, hashlib.sha256).digest()[:8], "big") % count
 
@@ -372,15 +375,35 @@ def test_a_file_naming_another_student_never_chooses_the_version(varied, tmp_pat
     assert record["identity"] == [{"file": "cyd/a.yaml", "claimed": "ada"}]
 
 
-def test_a_folder_id_in_other_letter_case_is_graded_in_the_version_of_the_files_id(varied, tmp_path):
-    """A folder 'Ada' (as an LMS may name it) holding the file made for 'ada': ada's numbers."""
-    assert _own_draw("Ada") != _own_draw("ada")
-    doc = {**craig_student("correct", ADA), "student": "ada"}
+def test_one_name_is_one_version_however_it_is_typed(varied, tmp_path):
+    """A folder 'Ada' (as an LMS may name it), a key 'ADA ', a roster name with two spaces: letter case
+    and spacing never choose a version (else a student could pick among the spellings of their name)."""
+    spec = ProblemSpec.from_file(varied)
+    assert {variant(spec, SECRET, s).values for s in ("ada", "Ada", " ADA ", "aDa")} == {variant(spec, SECRET, "ada").values}
+    assert variant(spec, SECRET, "Cyd  Charisse").values == variant(spec, SECRET, "cyd charisse").values
+    doc = {**craig_student("correct", ADA), "student": "ADA "}
     klass = _class_of(tmp_path, {"Ada/a.yaml": doc})
     _, records, _ = grade_and_report([str(varied)], str(klass), str(tmp_path / "out"), jobs=1,
                                      cache_dir=str(tmp_path / "cache"), secret=SECRET)
     entry = records[0]["problems"][CRAIG_ID]
     assert entry["variant"]["values"] == ADA and entry["result"]["score"] == 14
+
+
+def test_a_varied_problems_version_is_chosen_by_its_own_documents_only(varied, tmp_path):
+    """S100 (login ada) hands in the varied problem's file made for ada and, in another file, a problem
+    that does not vary with student: S100: the varied problem is graded in ada's version still."""
+    q1 = PROBLEMS / "seed-q1-one-link.yaml"
+    klass = _class_of(tmp_path, {"ada/hw.yaml": {**craig_student("correct", ADA), "student": "ada"},
+                                 "ada/q1.yaml": {**yaml.safe_load((ROOT / "solutions" / "seed-q1-one-link.yaml").read_text()),
+                                                 "student": "S100"}})
+    roster = tmp_path / "roster.csv"
+    roster.write_text("id,name,login\nS100,Ada Lovelace,ada\n")
+    _, records, _ = grade_and_report([str(varied), str(q1)], str(klass), str(tmp_path / "out"), roster=str(roster), jobs=1,
+                                     cache_dir=str(tmp_path / "cache"), secret=SECRET)
+    entry = records[0]["problems"][CRAIG_ID]
+    assert entry["variant"]["values"] == ADA and entry["result"]["score"] == 14
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["variants"][CRAIG_ID]["drawn_as"] == {"S100": "ada"}  # shown to the instructor
 
 
 def test_a_template_from_a_students_pack_names_that_student_and_version(varied, secret_file, tmp_path):

@@ -49,7 +49,7 @@ import time
 from dataclasses import dataclass, field, replace
 from multiprocessing.connection import wait
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 from .compare import ProblemReference, Verdict
 from .errors import ResourceLimitError, RobogradeError, SpecError, SubmissionError, format_path
@@ -80,7 +80,7 @@ from .signing import (
     write_atomic,
 )
 from .spec import ProblemSpec
-from .variants import require_secret, variant
+from .variants import draw_key, require_secret, variant
 from .yamlio import YamlLimits
 
 __all__ = [
@@ -459,16 +459,20 @@ def grade_student(
     names = [file_name(f) for f in files]
     known_as = [student, *aliases]
     given, given_refs = problems, references
-    draw = student
-    problems, references, versions, broken = _versions(draw, given, given_refs, secret, unversioned)
+    problems, references, versions, broken = _versions(student, given, given_refs, secret, unversioned)
     record, found, named = _read_files(student, files, names, problems, references, known_as, time_limit, step)
-    issued = _issued_id(named, known_as)
-    if versions and issued is not None and issued != draw:
-        others = _versions(issued, given, given_refs, secret, None)
-        if not others[3] and any(others[2][pid].values != v.values for pid, v in versions.items()):
-            draw = issued  # the student was handed this version: grade in it (the files read again, in its symbols)
-            problems, references, versions, broken = others
+    # each varied problem in the version its own documents' student: key names, when that is one of the
+    # student's names (and another version than the student id's own)
+    issued = {pid: i for pid in versions if (i := _issued_id(named.get(pid, ()), known_as)) is not None
+              and draw_key(i) != draw_key(student)}
+    if issued:
+        others = _versions(student, given, given_refs, secret, None, issued)
+        if not others[3] and any(others[2][pid].values != versions[pid].values for pid in issued):
+            retry = record.get("retry")  # a load-dependent first read stays graded again next run
+            problems, references, versions, broken = others  # graded in those versions: the files read again
             record, found, named = _read_files(student, files, names, problems, references, known_as, time_limit, step)
+            if retry:
+                record["retry"] = True
     resolvers = {pid: r.resolver for pid, r in references.items()}
     for pid, problem in problems.items():
         subs = found.get(pid, [])
@@ -506,10 +510,10 @@ def grade_student(
 def _read_files(student: str, files, names, problems, references, known_as, time_limit, step) -> tuple[dict, dict, list]:
     """Read ``student``'s files for ``problems`` (each varied one in the version being graded):
     (the record so far, with its errors, skipped documents and identity claims; the submissions by
-    problem id; the ``student:`` keys the documents give, in reading order)."""
+    problem id; the ``student:`` keys each problem's documents give, in reading order)."""
     record = {"student": student, "files": list(names), "problems": {}, "errors": [], "skipped": [], "identity": []}
     found: dict[str, list] = {}
-    named: list[str] = []
+    named: dict[str, list[str]] = {}
     resolvers = {pid: r.resolver for pid, r in references.items()}
     for f, name in zip(files, names):
         skipped: list = []
@@ -537,7 +541,7 @@ def _read_files(student: str, files, names, problems, references, known_as, time
         for sub in subs:
             found.setdefault(sub.problem_id, []).append(sub)
             if sub.student not in (None, TEMPLATE_STUDENT):
-                named.append(sub.student)
+                named.setdefault(sub.problem_id, []).append(sub.student)
         record["skipped"] += [_skipped_entry(source, pid, problems) for source, pid in skipped]
         record["skipped"] += [{"file": source, "problem": None, "suggestion": None, "reason": why} for source, why in strays]
         claims = sorted({
@@ -553,15 +557,16 @@ def _issued_id(named: Sequence[str], known_as: Sequence[str]) -> str | None:
     the one key (spaces around it dropped) that is one of the student's own names (compared as
     :func:`_same` compares, ignoring case and spacing); None when no key is, or keys give two."""
     own = {n.strip() for n in named if any(_same(n, k) for k in known_as)}
-    return own.pop() if len(own) == 1 else None
+    return min(own) if own and len({draw_key(n) for n in own}) == 1 else None  # spellings of one id are one id
 
 
 def _versions(student: str, problems: dict[str, ProblemSpec], references: dict[str, ProblemReference], secret: bytes | None,
-              unversioned: str | None = None):
+              unversioned: str | None = None, issued: Mapping[str, str] | None = None):
     """This student's problems and references: each varied problem replaced by the student's version
     (its reference specialised from the problem's, see :meth:`ProblemReference.specialise`). Returns
     (problems, references, variants by problem id, reasons a version could not be made);
-    ``unversioned`` is that reason for every varied problem (no version is drawn)."""
+    ``unversioned`` is that reason for every varied problem (no version is drawn); ``issued``: the
+    id a problem's version is drawn from instead of ``student`` (the one it was handed out under)."""
     if not any(p.variation for p in problems.values()):
         return problems, references, {}, {}
     mine, refs, versions, broken = dict(problems), dict(references), {}, {}
@@ -572,7 +577,7 @@ def _versions(student: str, problems: dict[str, ProblemSpec], references: dict[s
             broken[pid] = unversioned
             continue
         try:
-            version = variant(problem, secret, student)
+            version = variant(problem, secret, (issued or {}).get(pid, student))
             mine[pid] = version.problem
             refs[pid] = references[pid].specialise(version.problem, version.values)
             versions[pid] = version

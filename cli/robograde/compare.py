@@ -349,7 +349,10 @@ def _compare(
                 extra, extra_R, extra_posed, extra_A = values, R, well_posed, A
         for r, c in undecided:
             points_at = np.flatnonzero(np.isfinite(extra_R[:, r, c]) & extra_posed)[:8]
-            if _agrees_precisely(rows[r][c], qref, r, c, extra, points_at, scale, rtol=1e-20) is False:
+            audited = _agrees_precisely(rows[r][c], qref, r, c, extra, points_at, scale, rtol=1e-20)
+            if audited == CANCELS:  # the 40-digit numbers cannot be trusted either: not passed on the numbers
+                rounding.add((r, c))
+            elif audited is False:
                 entry_ok[r, c] = False
                 at = int(points_at[0])
                 entries = [replace(e, verdict="incorrect", mistakes=("close_but_wrong",),

@@ -124,8 +124,9 @@ def matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used, values,
         prismatic = [j for j, joint in enumerate(robot.joints) if not joint.is_revolute]
         if any(np.any(np.abs(Ap[:, ri, j]) > ATOL * scale) for ri in angular for j in prismatic):
             out.append(Mistake("prismatic_rotates", MISTAKES["prismatic_rotates"]))
-    if robot.trajectory:
-        q_names = {j.variable for j in robot.joints} | rates
+    if robot.trajectory:  # a prescribed joint's variable or rates: the answer should be in t
+        prescribed = {name if isinstance(name, str) else name[0] for name in robot.trajectory}
+        q_names = {n for j in robot.joints if j.variable in prescribed for n in (j.variable, j.qd.name, j.qdd.name)}
         if names_used & q_names:
             out.append(Mistake("not_in_time", MISTAKES["not_in_time"]))
     alternatives = qref.alternatives
@@ -168,7 +169,7 @@ def _stacked(qref):
 def entry_sentence(code: str, entry: EntryVerdict) -> str:
     base = MISTAKES.get(code, code)
     if code == "proven_different" and entry.detail:
-        return f"The answer agrees at the sample points but is exactly {entry.detail}."
+        return f"The sample points cannot tell it from the correct value, but exactly it is {entry.detail}."
     if code == "decimal_approximation" and entry.detail:
         return (f"A decimal approximates an exact number (such as sqrt(3)/2 or pi/6) to {entry.detail}; a decimal "
                 "is the exact number it writes, so the answer is not exactly right. Keep the exact form.")

@@ -215,7 +215,11 @@ def _variants_summary(records: Sequence[dict], problems: Layout) -> dict:
     for pid in varied_problems(records, problems):
         students = {r["student"]: r["problems"][pid]["variant"]["label"] for r in records if "variant" in r["problems"][pid]}
         names = sorted({n for r in records for n in r["problems"][pid].get("variant", {}).get("values", {})})
-        out[pid] = {"parameters": names, "distinct": len(set(students.values())), "students": dict(sorted(students.items()))}
+        # students graded in the version of another of their names (their file's student: key): for the instructor to see
+        drawn = {r["student"]: r["problems"][pid]["variant"]["student"] for r in records if "variant" in r["problems"][pid]
+                 and str(r["problems"][pid]["variant"].get("student", r["student"])) != r["student"]}
+        out[pid] = {"parameters": names, "distinct": len(set(students.values())), "students": dict(sorted(students.items())),
+                    **({"drawn_as": dict(sorted(drawn.items()))} if drawn else {})}
     return {"variants": out} if out else {}
 
 
@@ -275,6 +279,9 @@ def summary_markdown(data: dict) -> str:
         lines += [f"- {md(pid)}: {plural(len(v['students']), 'student')}, {plural(v['distinct'], 'distinct version')} of "
                   f"{', '.join(v['parameters'])} (each student's values: grades.csv, column {code_span(pid + ':variant')})"
                   for pid, v in data["variants"].items()]
+        for pid, v in data["variants"].items():  # versions drawn from a file's student: key, one of the student's names
+            lines += [f"- {md(pid)}: {md(s)} graded in the version of {md(who)} (the files' student: key, one of their names)"
+                      for s, who in v.get("drawn_as", {}).items()]
     if data.get("problems"):
         lines += ["", "## Problem files graded against (sha256)", ""]
         lines += [f"- {md(pid)}: {code_span(digest)}" for pid, digest in data["problems"].items()]

@@ -73,8 +73,8 @@ class Submitter:
 
     student: str | None
     notes: tuple[str, ...] = ()
-    #: the submitter's other names in the metadata (e-mail address and its local part, sid, name):
-    #: a file whose ``student:`` key is one of them was handed out under that id (grade_student)
+    #: the submitter's other ids in the metadata (e-mail address, sid): a file whose ``student:`` key
+    #: is one of them was handed out under that id (grade_student)
     names: tuple[str, ...] = ()
 
     @classmethod
@@ -100,13 +100,11 @@ class Submitter:
         notes = []
         if len(users) > 1:
             notes.append(f"a group submission of {len(users)} students, graded as the first of them")
-        names = []
-        for key in ("email", "sid", "name", "id"):
+        names = []  # the submitter's other ids: never the free-text name, nor an e-mail's local part (any domain has one)
+        for key in ("email", "sid"):
             value = users[0].get(key)
             if isinstance(value, (str, int)) and not isinstance(value, bool) and str(value).strip():
                 names.append(str(value).strip())
-                if key == "email" and "@" in str(value):
-                    names.append(str(value).strip().split("@", 1)[0])
         names = tuple(dict.fromkeys(n for n in names if n != text))
         if not text:
             return cls(None, (*notes, f"submission_metadata.json gives no {field} for the submitter"), names)

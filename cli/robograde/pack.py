@@ -546,9 +546,12 @@ class _Checker:
         prescribed = sym.get("prescribed", {})
         if not isinstance(prescribed, dict) or len(prescribed) > MAX_ENTRIES:
             self.fail(("symbols", "prescribed"), "expected a mapping of joint symbols to formulas of t")
+        variables = {j["variable"] for j in joints if isinstance(j, dict)}
         for name, text in prescribed.items():
             self.text(name, ("symbols", "prescribed"), most=MAX_NAME, name=True)
-            self.text(text, ("symbols", "prescribed", name), most=MAX_NAME)
+            if name not in variables:
+                self.fail(("symbols", "prescribed", name), "not a joint variable of the pack")
+            self.text(text, ("symbols", "prescribed", name), most=MAX_TEXT)  # a trajectory as sympy prints it
         if len(set(names)) != len(names):
             self.fail(("symbols",), "a symbol named twice")
         pts = self.mapping(doc["points"], ("points",), ("names", "values"))

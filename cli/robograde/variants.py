@@ -26,6 +26,7 @@ import copy
 import hashlib
 import hmac
 import os
+import unicodedata
 from dataclasses import dataclass
 from decimal import Decimal, localcontext
 from functools import cached_property
@@ -121,10 +122,12 @@ def _student(student: Any, problem: ProblemSpec) -> str:
 
 
 def draw_key(student: str) -> str:
-    """The student id a version is drawn from: an e-mail address (an id holding ``@``) case-folded,
-    since LMSs and Gradescope do not keep its letter case (``Ann@Uni.EDU`` is ``ann@uni.edu``);
-    any other id as it is."""
-    return student.strip().casefold() if "@" in student else student
+    """The student id a version is drawn from: the id in Unicode NFC, case-folded, each run of white
+    space one space, none around it (``Ann@Uni.EDU`` is ``ann@uni.edu``, ``Cyd  Charisse`` is
+    ``cyd charisse``). LMSs and Gradescope do not keep an id's letter case, and grade matches a
+    file's ``student:`` key to a student's names ignoring case and spacing: so one name is one
+    version, however it is typed (a student cannot choose among spellings of their own name)."""
+    return " ".join(unicodedata.normalize("NFC", student).casefold().split())
 
 
 def draw_index(secret: bytes, problem_id: str, student: str, name: str, count: int) -> int:

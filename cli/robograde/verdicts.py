@@ -54,7 +54,7 @@ MISTAKES: dict[str, str] = {
     "close_but_wrong": (
         "The answer is close to the correct value, but not equal to it: at 40 significant digits it differs."
     ),
-    "proven_different": "The answer agrees with the correct value at the sample points, but is proven different exactly.",
+    "proven_different": "The sample points cannot tell it from the correct value, but it is proven different exactly.",
     "decimal_approximation": (
         "A decimal approximates an exact number (such as sqrt(3)/2 or pi/6); a decimal is the exact number it "
         "writes, so the answer is not exactly right. Keep the exact form."

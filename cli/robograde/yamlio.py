@@ -60,6 +60,7 @@ class Document(dict):
 #: An integer as a person writes it: YAML's other integer forms (hexadecimal, octal, binary,
 #: base 60, with underscores) are kept as the text written (``_Checked.construct_bounded_int``).
 _DECIMAL_INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
+_DECIMAL_FLOAT = re.compile(r"[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)")
 
 
 class DateText(str):
@@ -177,6 +178,14 @@ class _Checked:
             )
         return self.construct_yaml_int(node)
 
+    def construct_decimal_float(self, node):
+        """A float as a person writes it (1.5, -2.5e-3; .inf and .nan, which are refused where a number
+        goes, as not finite); YAML 1.1's other float forms (1:30.5 in base 60, 1_000.5) are kept as the
+        text written, as for integers."""
+        if self._implicit(node) and not _DECIMAL_FLOAT.fullmatch(self.construct_scalar(node)):
+            return self.construct_scalar(node)
+        return self.construct_yaml_float(node)
+
     def construct_document_map(self, node):
         """The mapping constructor: a Document for the top-level node, a dict elsewhere."""
         top = node is self._document_node
@@ -218,6 +227,7 @@ class _Loader(_Checked, getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
 for _cls in (_PureLoader, _Loader):
     _cls.add_constructor(_TAG + "map", _Checked.construct_document_map)
     _cls.add_constructor(_TAG + "int", _Checked.construct_bounded_int)
+    _cls.add_constructor(_TAG + "float", _Checked.construct_decimal_float)
     for _tag in _TEXT_TAGS:
         _cls.add_constructor(_tag, _Checked.construct_as_text)
 
