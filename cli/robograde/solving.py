@@ -239,7 +239,7 @@ def solve(
             except EngineError:
                 raise _undefined_at(robot, q, given) from None
             if result is not None:
-                answer = sp.ImmutableMatrix(result.shape[0], result.shape[1], [sp.Float(float(x), 15) for x in result.ravel()])
+                answer = sp.ImmutableMatrix(result.shape[0], result.shape[1], [_shown(x) for x in result.ravel()])
                 answers.append((q.id, symmetric_from_upper(answer) if symmetric else answer))
                 continue
         if not subs and q.at is None and q.ask in _NUMERIC_ASKS and not robot.trajectory and READABLE_PARTS:
@@ -323,4 +323,14 @@ def _numeric_answer(nrobot, robot, ask: str, values) -> sp.ImmutableMatrix:
     else:
         M, V, G = nrobot.dynamics(q, qd)
         result = {"mass_matrix": M[0], "velocity_terms": V[0].reshape(-1, 1), "gravity_terms": G[0].reshape(-1, 1)}[ask]
-    return sp.ImmutableMatrix(result.shape[0], result.shape[1], [sp.Float(float(x), 15) for x in result.ravel()])
+    return sp.ImmutableMatrix(result.shape[0], result.shape[1], [_shown(x) for x in result.ravel()])
+
+
+#: Significant digits of a number the numeric path computes: double arithmetic over a recursion of
+#: hundreds of operations is good to about 1e-14, so the 15th digit is noise (-0.775235250000002).
+SHOWN_DIGITS = 12
+
+
+def _shown(x) -> sp.Float:
+    """A double of the numeric path as the key shows it: to :data:`SHOWN_DIGITS` significant digits."""
+    return sp.Float(f"{float(x):.{SHOWN_DIGITS}g}", SHOWN_DIGITS)
