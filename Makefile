@@ -3,13 +3,17 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# the dependency versions the tests verify and the course recipes install (docs/ci.md)
+PINS   := docs/ci/robograde-constraints.txt
 
 .PHONY: demo test test-slow test-all bench gallery clean
 
-$(STAMP): setup.cfg pyproject.toml
+$(STAMP): setup.cfg pyproject.toml $(PINS)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet --constraint $(PINS) -e '.[test]' || { \
+	  echo "note: the pinned versions of $(PINS) do not install on this Python; installing the newest instead"; \
+	  $(BIN)/python -m pip install --quiet -e '.[test]'; }
 	touch $(STAMP)
 
 SEED := seed-q1-one-link seed-q2-pr seed-q3-pr-cartesian

@@ -719,4 +719,10 @@ def test_the_constraints_pin_every_package_robograde_needs_at_the_tested_version
             needed[key] = importlib.metadata.version(name)
             todo += [r for r in importlib.metadata.requires(name) or [] if ";" not in r]
     pins = dict(line.split("==") for line in CONSTRAINTS.read_text().splitlines() if line and not line.startswith("#"))
-    assert {re.sub(r"[-_.]+", "-", k).lower(): v for k, v in pins.items()} == needed
+    pins = {re.sub(r"[-_.]+", "-", k).lower(): v for k, v in pins.items()}
+    assert set(pins) == set(needed), "regenerate the constraints: the dependencies of setup.cfg changed"
+    if sys.version_info[:2] != (3, 11) and pins != needed:  # make installs the pins when they install on this Python
+        pytest.skip(f"the pins are for Python 3.11, the recipes' Python; this is {sys.version.split()[0]}, "
+                    "where make installed the newest versions instead")
+    assert pins == needed, ("the test environment is not the pinned one: make installs it with "
+                            f"{CONSTRAINTS.relative_to(ROOT)} (rebuild .venv), or regenerate the pins")
