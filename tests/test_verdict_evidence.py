@@ -143,3 +143,12 @@ def test_a_bad_joint_range_is_a_located_error(row, message):
     with pytest.raises(SpecError) as info:
         ProblemSpec.from_text(text, source="rp-bad.yaml")
     assert "joints[2].range (joint 2)" in str(info.value) and message in str(info.value)
+
+
+def test_the_feedback_lists_the_entries_in_the_answers_order():
+    """G[1] wrong (its sign, by hand against eq. 6.60) and G[2] unreadable: G[1]'s line comes first."""
+    problem = load("craig-6.7-planar-rr")
+    r, _ = verdict(problem, "G", [f"-({G1})", "m2*l2*g*cos(theta1 +"])
+    lines = [f for f in r.verdict.feedback if f.startswith(("G[1]:", "G[2]:"))]
+    assert [f[:5] for f in lines] == ["G[1]:", "G[2]:"]
+    assert "could not be read" in lines[1]

@@ -645,12 +645,15 @@ def _feedback(entries, mistakes, status, qref: QuestionReference, reveal: bool) 
     if status == "correct":
         return ["Correct.", *sampled_note, *read_as]  # notes (a row read as a column) were added by the caller
     out: list[str] = []
-    unreadable = [e for e in entries if e.message is not None]
     wrong = [e for e in entries if e.verdict != "correct" and e.message is None]
-    for e in unreadable:  # every unreadable entry, so that one run shows everything to fix
-        out.append(f"{label[e.index]}: {'could not be read' if 'unreadable' in e.mistakes else 'could not be compared'}: "
-                   f"{e.message}")
-    for e in wrong[:12]:
+    shown = {e.index for e in wrong[:12]}
+    for e in entries:  # in the answer's order, G[1] before G[2]; every unreadable entry, the first 12 wrong ones
+        if e.message is not None:  # so that one run shows everything to fix
+            out.append(f"{label[e.index]}: {'could not be read' if 'unreadable' in e.mistakes else 'could not be compared'}: "
+                       f"{e.message}")
+            continue
+        if e.index not in shown:
+            continue
         where = f"{label[e.index]}: "
         if e.verdict == "invalid":
             out.append(f"{where}could not be compared (undefined at most sample points).")
