@@ -257,3 +257,18 @@ def test_blackboards_default_download_utf16_tab_separated_is_read_as_its_csv(gra
     (graded / "latin1.csv").write_bytes(BLACKBOARD.replace("Ada", "Adà").encode("latin-1"))
     result = run("export", graded / "out", "--lms", "blackboard", "--roster", graded / "latin1.csv", "-o", graded / "x.csv")
     assert result.exit_code == 2 and "neither UTF-8 nor UTF-16" in result.output and "CSV (UTF-8)" in result.output
+
+
+def test_one_problem_of_a_run_is_exported_as_its_own_assignment(graded):
+    """--problem seed-q2-pr: out of Q-2's points (read from its file); ghopper, who handed in only Q-1, scores 0."""
+    result = run("export", graded / "out", "--lms", "canvas", "--roster", graded / "canvas.csv", "--problem", "seed-q2-pr",
+                 "-o", graded / "q2.csv")
+    rows = read_csv(graded / "q2.csv")
+    assert rows[0][5] == "seed-q2-pr" and float(rows[1][5]) == points("seed-q2-pr")
+    body = {r[2]: r for r in rows[2:]}
+    assert float(body["0012345"][5]) == points("seed-q2-pr") and float(body["0012346"][5]) == 0
+    assert result.exit_code == 1  # zed is still on no roster
+    unknown = run("export", graded / "out", "--lms", "canvas", "--roster", graded / "canvas.csv", "--problem", "hw9",
+                  "-o", graded / "x.csv")
+    assert unknown.exit_code == 2 and "'hw9' is not a problem of this run" in unknown.output
+    assert not (graded / "x.csv").exists()

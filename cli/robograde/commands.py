@@ -500,9 +500,11 @@ def merge_command(outs, into, jobs, junit, fail_under):
 @click.option("--assignment", metavar="NAME", help="The assignment's column header [default: the problem ids joined by ' + '].")
 @click.option("--missing", type=click.Choice(["blank", "zero"]), default="blank", show_default=True,
               help="What a roster student without a submission gets.")
+@click.option("--problem", "problems", multiple=True, metavar="ID",
+              help="Score only this problem of the run (repeatable) [default: every problem of the run].")
 @click.option("--output", "-o", required=True, type=click.Path(dir_okay=False), help="The CSV file to write.")
 @reports_errors
-def export_command(out_dir, lms, roster, assignment, missing, output):
+def export_command(out_dir, lms, roster, assignment, missing, problems, output):
     """Write the scores of OUT_DIR (a grade or merge output folder) in an LMS's gradebook import format.
 
     One row per roster student. Exit 0 when every graded student is in the file, 1 when the file
@@ -512,7 +514,8 @@ def export_command(out_dir, lms, roster, assignment, missing, output):
     from .gradebook import plural
     from .lmsexport import LmsExport, write_export
 
-    export = LmsExport.from_output(out_dir, lms=lms, roster=roster, assignment=assignment, missing=missing)
+    export = LmsExport.from_output(out_dir, lms=lms, roster=roster, assignment=assignment, missing=missing,
+                                   problems=tuple(dict.fromkeys(problems)))
     write_export(export, output)
     for line in export.notes():
         click.echo(line, err=True)

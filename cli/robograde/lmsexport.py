@@ -18,8 +18,8 @@ roster the LMS itself exported, and lays out one row per roster student:
 The cells of the columns each LMS matches rows on (:data:`KEY_COLUMNS`) are copied byte for byte
 from its export; the other text cells are neutralised against formula injection.
 
-The score is the student's total over the folder's problems (``grades.csv``'s ``total``), out of
-their maximum (``max_total``). A roster student without a submission (no record, or a record
+The score is the student's total over the folder's problems (``grades.csv``'s ``total``), or over
+the problems chosen with ``--problem``, out of their maximum (``max_total``). A roster student without a submission (no record, or a record
 holding no submission file and no error) gets a blank cell or 0 (``missing``); a student whose
 files could not be used gets the score graded. A graded student the roster
 does not hold, or two graded students naming one roster student, are listed in
@@ -40,6 +40,7 @@ import io
 import os
 import tempfile
 import unicodedata
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -100,8 +101,9 @@ class LmsExport:
 
     @classmethod
     def from_output(cls, out: str | os.PathLike, *, lms: str, roster: str | os.PathLike, assignment: str | None = None,
-                    missing: str = "blank") -> LmsExport:
-        """The export of output folder ``out`` for ``lms``, one row per student of ``roster``.
+                    missing: str = "blank", problems: Sequence[str] = ()) -> LmsExport:
+        """The export of output folder ``out`` for ``lms``, one row per student of ``roster``; the score is
+        the total over ``problems`` (problem ids of the run), or over all of the run's problems.
 
         Raises :class:`~robograde.errors.SubmissionError` (exit status 2) when ``out`` is not a
         finished output folder whose records verify with this user's key, or when ``roster`` is
@@ -112,6 +114,12 @@ class LmsExport:
         if missing not in MISSING_POLICIES:
             raise ValueError(f"missing must be one of {', '.join(MISSING_POLICIES)}, not {missing!r}")
         layout = read_layout(out)
+        unknown = [p for p in problems if p not in layout]
+        if unknown:
+            raise SubmissionError.at(None, ("--problem",), f"{unknown[0]!r} is not a problem of this run; its problems are "
+                                     f"{', '.join(layout)}")
+        if problems:  # one assignment of a run that graded several: its problems only, in the run's order
+            layout = {pid: qs for pid, qs in layout.items() if pid in problems}
         run = read_run(out)  # verified: only records this user's key signed
         if run.missing:
             shown = ", ".join(run.missing[:5]) + (", ..." if len(run.missing) > 5 else "")
