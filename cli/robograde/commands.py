@@ -83,21 +83,16 @@ def _secret_file(command):
     )(command)
 
 
-def _vary(spec) -> str:
-    """'varies' for one varied parameter, 'vary' for several."""
-    return "varies" if len(spec.variation) == 1 else "vary"
-
-
 def _version(spec: ProblemSpec, student: str | None, secret_file: str | None) -> tuple[ProblemSpec, str | None]:
     """The problem to work on, ``student``'s version of a varied problem or else the problem, and
     what to say about it on stderr once the work has succeeded (None: nothing)."""
-    from .variants import load_secret, variant
+    from .variants import load_secret, variant, varies
 
     if student is None:
         if not spec.variation:
             return spec, None
         names = ", ".join(p.name for p in spec.variation)
-        return spec, (f"note: {names} {_vary(spec)} per student; this is the problem in symbols (--student ID gives one "
+        return spec, (f"note: {names} {varies(spec)} per student; this is the problem in symbols (--student ID gives one "
                       "student's version)")
     version = variant(spec, load_secret(secret_file), student)
     said = f"the version of student {printable(version.student)}: {version.label}" if version.values else None
@@ -306,7 +301,7 @@ def _template_text(problem, student, secret_file) -> str:
     from .pack import is_pack, read_pack
     from .report import template_yaml
     from .spec import ProblemSpec
-    from .variants import load_secret, variant
+    from .variants import load_secret, variant, varies
 
     pack = read_pack(problem) if is_pack(problem) else None
     spec = pack.problem if pack is not None else ProblemSpec.from_file(problem)
@@ -319,7 +314,7 @@ def _template_text(problem, student, secret_file) -> str:
         return template_yaml(version.problem, student=version.student, notes=notes)
     if spec.variation:
         names = ", ".join(p.name for p in spec.variation)
-        return template_yaml(spec, notes=(f"{names} {_vary(spec)} per student: each student's template comes from "
+        return template_yaml(spec, notes=(f"{names} {varies(spec)} per student: each student's template comes from "
                                           "robograde template --student ID (their values replace the symbols)",))
     return template_yaml(spec)
 

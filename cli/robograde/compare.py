@@ -232,10 +232,6 @@ def _compare(
     pr = qref.problem_ref
     written = rows  # as read, for what the feedback shows of an entry
     rows, joints_used = _on_trajectory(rows, pr)
-    if joints_used:
-        moved = [j.variable for j in pr.robot.joints if {j.variable, j.qd.name, j.qdd.name} & set(joints_used)]
-        feedback.append(_TRAJECTORY_NOTE.format(", ".join(joints_used), " and ".join(moved),
-                                                "its" if len(moved) == 1 else "their"))
     k = pr.samples
     seed = _seed(pr.problem.digest or pr.problem.id, question.id, seed_text)
     values, R = _sample(qref, seed, 3 * k)
@@ -322,8 +318,10 @@ def _compare(
     # (the names as written: a wrong answer in a prescribed joint's rates is told to substitute the trajectory)
     matrix_level = matrix_mistakes(question, qref, A, R, entry_ok, entries, names_used | set(joints_used), values, k, scale,
                                    defined=every_point and bool(all_defined.all()))
-    if joints_used and any(m.code == "not_in_time" for m in matrix_level):
-        feedback = [f for f in feedback if not f.startswith("Written in ")]  # the mistake's sentence says it
+    if joints_used and not any(m.code == "not_in_time" for m in matrix_level):  # (else the mistake's sentence says it)
+        moved = [j.variable for j in pr.robot.joints if {j.variable, j.qd.name, j.qdd.name} & set(joints_used)]
+        feedback.append(_TRAJECTORY_NOTE.format(", ".join(joints_used), " and ".join(moved),
+                                                "its" if len(moved) == 1 else "their"))
     if any(m.code in ("entries_swapped", "transposed") for m in matrix_level):
         entries = [replace(e, mistakes=()) if e.verdict != "invalid" else e for e in entries]
     mistakes += matrix_level

@@ -62,7 +62,7 @@ from .packfile import FORMAT, GZIP_MAGIC, NO_KEY, is_pack
 from .recheck import DIGITS, MAX_ANSWER_OPS, MAX_POINTS, MAX_REFERENCE_OPS, _value
 from .reference import SAMPLES, ProblemReference
 from .spec import ASKS, TIME, FeedbackRule, Parameter, ProblemSpec, Question, Tolerance
-from .variants import TEMPLATE_STUDENT, variant
+from .variants import TEMPLATE_STUDENT, variant, varies
 from .verdicts import MISTAKES
 
 __all__ = [
@@ -289,7 +289,7 @@ def seal(problem: ProblemSpec, *, student: str | None = None, secret: bytes | No
     ``reference``: the problem's reference, when one is at hand."""
     if problem.variation and student is None:
         names = ", ".join(p.name for p in problem.variation)
-        raise SpecError.at(problem.source, (), f"{names} {'varies' if len(problem.variation) == 1 else 'vary'} per student, and a pack is one student's version: seal "
+        raise SpecError.at(problem.source, (), f"{names} {varies(problem)} per student, and a pack is one student's version: seal "
                            f"each student's with robograde seal {problem.source or 'PROBLEM'} --student ID --secret-file F")
     ref = reference if reference is not None and reference.problem is problem else ProblemReference(problem)
     version = None

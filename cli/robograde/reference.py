@@ -27,6 +27,7 @@ from .errors import EngineError, ResourceLimitError
 from .limits import SAFETY_NET_SECONDS, expanded_terms, time_budget
 from .parse import NameResolver
 from .spec import ProblemSpec, Question, Robot
+from .variants import formula_text
 from .exprs import as_expr
 
 __all__ = ["REFERENCE_BUDGET", "SAMPLES", "ProblemReference", "QuestionReference"]
@@ -61,8 +62,6 @@ class ProblemReference:
         self.problem = problem
         self.exact = dict(exact or {})  # precomputed reference matrices by question id (e.g. from a cache)
         # shared by every submission, with its memo of parsed entries (a version: its numbers, for messages)
-        from .variants import formula_text
-
         self.resolver = NameResolver(problem, fixed=[(name, formula_text(v)) for name, v in values])
         self.robot = problem.robot
         self.samples = samples

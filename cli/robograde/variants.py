@@ -121,6 +121,11 @@ def _student(student: Any, problem: ProblemSpec) -> str:
     return text
 
 
+def varies(problem: ProblemSpec) -> str:
+    """'varies' when one parameter of ``problem`` varies per student, 'vary' for several (for messages)."""
+    return "varies" if len(problem.variation) == 1 else "vary"
+
+
 def draw_key(student: str) -> str:
     """The student id a version is drawn from: the id in Unicode NFC, case-folded, each run of white
     space one space, none around it (``Ann@Uni.EDU`` is ``ann@uni.edu``, ``Cyd  Charisse`` is
